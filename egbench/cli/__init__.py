@@ -1,0 +1,218 @@
+"""The ``egbench`` command line. Commands parse arguments and call library functions.
+
+Errors from egbench print as one line (exit 2 for bad input, 1 for runtime failures); ``EGBENCH_DEBUG=1`` shows
+the traceback.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from egbench.errors import EgbenchError
+
+app = typer.Typer(
+    name="egbench",
+    help="Benchmark grasp synthesis for multi-fingered hands across simulators.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _console():
+    from rich.console import Console
+
+    # Piped output (CI logs, files) gets a width that fits the results table instead of 80 columns.
+    return Console() if sys.stdout.isatty() else Console(width=200)
+
+
+@app.command()
+def run(
+    suite: Annotated[Path, typer.Argument(help="suite YAML file")],
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="output directory (default: the suite's)")] = None,
+    workers: Annotated[int | None, typer.Option(help="worker processes (default: the suite's)")] = None,
+    record: Annotated[bool, typer.Option("--record/--no-record", help="write a rerun .rrd per trial")] = True,
+    limit: Annotated[int | None, typer.Option(help="run at most this many unfinished trials")] = None,
+) -> None:
+    """Run a suite; trials already in the output directory's store are skipped."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from egbench.registry import Registry
+    from egbench.report import render_table, summarise
+    from egbench.runner import run_suite
+    from egbench.store import ResultStore
+    from egbench.suite import load_suite
+
+    loaded = load_suite(suite)
+    out_dir = loaded.output_dir(out)
+    registry = Registry.default()
+    console = _console()
+    progress = Progress(
+        TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+        TextColumn("success {task.fields[success]}"), TextColumn("ETA"), TimeRemainingColumn(),
+        console=console, transient=False,
+    )
+    state = {"task": None, "ok": 0, "n": 0}
+
+    def on_start(total: int, skipped: int) -> None:
+        console.print(f"{loaded.suite.name}: {total} trials, {skipped} already finished in {out_dir}")
+        state["task"] = progress.add_task(loaded.suite.name, total=total - skipped, success="-")
+
+    def on_result(result) -> None:
+        state["n"] += 1
+        state["ok"] += int(result.success)
+        progress.update(state["task"], advance=1, success=f"{state['ok']}/{state['n']}")
+
+    with progress:
+        summary = run_suite(loaded, out_dir, registry, workers=workers, record=record, on_result=on_result,
+                            on_start=on_start, limit=limit)
+    console.print(f"ran {summary.ran} new trials ({summary.succeeded} succeeded), skipped {summary.skipped}")
+    store = ResultStore(out_dir, create=False)
+    console.print(render_table(summarise(store.rows())))
+    store.close()
+    console.print(f"results: {out_dir / 'results.sqlite'}")
+    if summary.interrupted:
+        console.print("interrupted: every finished trial is stored; run the same command again to resume")
+        raise typer.Exit(130)
+
+
+@app.command()
+def validate(suite: Annotated[Path, typer.Argument(help="suite YAML file")]) -> None:
+    """Check a suite (schema, plugin names and options) and print how many trials it expands to."""
+    from egbench.registry import Registry
+    from egbench.suite import expand, load_suite
+
+    loaded = load_suite(suite)
+    specs = expand(loaded, Registry.default())
+    s = loaded.suite
+    typer.echo(
+        f"{suite}: ok, {len(specs)} trials ({len(s.simulators)} simulators × {len(s.grippers)} grippers × "
+        f"{len(s.generators)} generators × {len(s.ik_solvers)} IK solvers × "
+        f"{len(specs) // max(1, len(s.simulators) * len(s.grippers) * len(s.generators) * len(s.ik_solvers))} "
+        f"object trials)"
+    )
+
+
+@app.command()
+def results(
+    out: Annotated[Path, typer.Argument(help="output directory of a run")],
+    markdown: Annotated[bool, typer.Option(help="print a Markdown table")] = False,
+    failures: Annotated[int, typer.Option(help="list this many failed trials with their recordings")] = 10,
+) -> None:
+    """Summarise a run: trials, success rate, mean GQS, IK error and failure reasons per configuration."""
+    from egbench.report import failure_rows, render_table, summarise, to_markdown
+    from egbench.store import ResultStore
+
+    store = ResultStore(out, create=False)
+    rows = list(store.rows())
+    store.close()
+    summaries = summarise(rows)
+    if markdown:
+        typer.echo(to_markdown(summaries))
+    else:
+        _console().print(render_table(summaries))
+    failed = failure_rows(rows)
+    if failed and failures:
+        typer.echo(f"failed trials ({len(failed)}; first {min(failures, len(failed))}):")
+        for r in failed[:failures]:
+            where = out / r["recording"] if r["recording"] else "(no recording)"
+            typer.echo(f"  {r['trial_id']}  {r['failure']}  {where}")
+
+
+@app.command()
+def view(
+    out: Annotated[Path, typer.Argument(help="output directory of a run")],
+    trial: Annotated[str | None, typer.Option(help="trial id (default: every recording of the run)")] = None,
+) -> None:
+    """Open recordings in the rerun viewer, or print the command where there is no display."""
+    import subprocess
+
+    from egbench.runner import RECORDINGS
+    from egbench.store import ResultStore
+
+    store = ResultStore(out, create=False)
+    rows = {r["trial_id"]: r for r in store.rows()}
+    store.close()
+    if trial is not None:
+        matches = [t for t in rows if t == trial or t.startswith(trial)]
+        if len(matches) != 1:
+            raise EgbenchError(f"{out}: {len(matches)} trials match {trial!r}; ids are listed by egbench results")
+        if not rows[matches[0]]["recording"]:
+            raise EgbenchError(f"trial {matches[0]} has no recording (run with --record)")
+        paths = [out / rows[matches[0]]["recording"]]
+    else:
+        paths = sorted((out / RECORDINGS).glob("*.rrd"))
+        if not paths:
+            raise EgbenchError(f"{out}: no recordings (run with --record)")
+    viewer = shutil.which("rerun")
+    command = ["rerun", *map(str, paths)]
+    if viewer and (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or sys.platform == "darwin"):
+        subprocess.Popen([viewer, *map(str, paths)])
+        typer.echo(f"opened {len(paths)} recording(s) in rerun")
+    else:
+        typer.echo("no display here; open the recording where there is one with:")
+        typer.echo("  " + " ".join(command))
+
+
+@app.command()
+def plugins() -> None:
+    """List installed plugins: name, group, distribution, version and whether it loads."""
+    from rich.table import Table
+
+    from egbench.registry import GROUPS, Registry
+
+    registry = Registry.default()
+    table = Table(title="egbench plugins")
+    for col in ("name", "group", "distribution", "version", "status"):
+        table.add_column(col)
+    for kind in GROUPS:
+        for name in registry.names(kind):
+            info = registry.info(kind, name)
+            table.add_row(name, info.group, info.distribution, info.version, registry.load_status(kind, name))
+    console = _console()
+    console.print(table)
+    for conflict in registry.conflicts:
+        console.print(f"conflict: {conflict}")
+
+
+gripper_app = typer.Typer(help="Inspect grippers.", no_args_is_help=True)
+app.add_typer(gripper_app, name="gripper")
+
+
+@gripper_app.command("list")
+def gripper_list() -> None:
+    """Registered grippers: fingers, actuators, joints, closed loops and source."""
+    from rich.table import Table
+
+    from egbench.registry import Registry
+    from egbench.runner import resolve_gripper
+
+    registry = Registry.default()
+    table = Table(title="egbench grippers")
+    for col in ("name", "fingers", "actuators", "joints", "closed loops", "source", "distribution"):
+        table.add_column(col)
+    for name in registry.names("grippers"):
+        g = resolve_gripper(registry, name)
+        table.add_row(name, str(g.n_fingers), str(g.n_actuators), str(len(g.movable_joints)),
+                      str(len(g.spec.closed_loops)), g.spec.source, registry.info("grippers", name).distribution)
+    _console().print(table)
+
+
+def main() -> None:
+    try:
+        app()
+    except EgbenchError as exc:
+        if os.environ.get("EGBENCH_DEBUG"):
+            raise
+        print(f"egbench: error: {exc}", file=sys.stderr)
+        sys.exit(exc.exit_code)
+
+
+if __name__ == "__main__":
+    main()

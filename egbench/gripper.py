@@ -1,0 +1,374 @@
+"""Grippers as data: ``gripper.yaml`` (validated) plus a URDF description, and their kinematics in numpy.
+
+Nothing about one gripper lives in Python. The kinematic model here is backend-neutral: it maps actuator values
+through the couplings to joint values and forward kinematics to fingertips in the palm frame, which is what the
+fingertip workspace and the model-based IK need.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import xml.etree.ElementTree as ET
+from functools import cached_property
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from egbench.errors import ConfigError
+from egbench.geometry import axis_angle_matrices, invert, make_transform, rpy_matrix
+from egbench.yamlio import load_yaml, validate_model
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class FingerSpec(_Strict):
+    name: str
+    link: str = Field(description="link that carries the fingertip")
+    tip: Vec3 = Field(description="fingertip contact point in that link's frame (m)")
+    pad_normal: Vec3 = Field(description="unit direction the fingertip pad faces, in that link's frame")
+
+
+class ActuatorSpec(_Strict):
+    name: str
+    joint: str = Field(description="the joint this actuator drives directly")
+    range: Annotated[list[float], Field(min_length=2, max_length=2)]
+    open: float = Field(description="value in the open (pre-grasp) configuration")
+    squeeze: float = Field(0.0, ge=0, description="how far past the IK target the actuator closes (rad or m)")
+    max_force: float = Field(5.0, gt=0, description="force/torque limit of the drive (N or N·m)")
+    kp: float = Field(20.0, gt=0, description="position gain of the drive")
+    preshape: bool = Field(
+        False, description="set to the planned value before the approach (e.g. spread), instead of closing"
+    )
+
+    @model_validator(mode="after")
+    def _range_ordered(self) -> ActuatorSpec:
+        lo, hi = self.range
+        if not lo < hi:
+            raise ValueError(f"range must be [low, high] with low < high, got {self.range}")
+        if not lo <= self.open <= hi:
+            raise ValueError(f"open={self.open} lies outside range {self.range}")
+        return self
+
+
+class CouplingSpec(_Strict):
+    joint: str
+    actuator: str
+    a: float = 1.0
+    b: float = 0.0
+
+
+class ClosedLoopSpec(_Strict):
+    link_a: str
+    point_a: Vec3
+    link_b: str
+    point_b: Vec3
+
+
+class PalmSpec(_Strict):
+    link: str
+    xyz: Vec3 = [0.0, 0.0, 0.0]
+    rpy: Vec3 = [0.0, 0.0, 0.0]
+    approach: Vec3 = Field([0.0, 0.0, 1.0], description="approach axis in the palm frame (towards the object)")
+
+
+class GripperSpec(_Strict):
+    name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
+    description: str = Field(description="URDF file, relative to the gripper folder (or absolute)")
+    source: str = "authored"
+    palm: PalmSpec
+    fingers: list[FingerSpec] = Field(min_length=1)
+    actuators: list[ActuatorSpec] = Field(min_length=1)
+    couplings: list[CouplingSpec] = []
+    closed_loops: list[ClosedLoopSpec] = []
+    friction: float = Field(1.0, gt=0)
+    kind: Literal["urdf"] = "urdf"
+
+    @model_validator(mode="after")
+    def _names_consistent(self) -> GripperSpec:
+        actuators = {a.name for a in self.actuators}
+        for i, c in enumerate(self.couplings):
+            if c.actuator not in actuators:
+                raise ValueError(f"couplings[{i}].actuator {c.actuator!r} is not an actuator: {sorted(actuators)}")
+        driven = [a.joint for a in self.actuators] + [c.joint for c in self.couplings]
+        dupes = sorted({j for j in driven if driven.count(j) > 1})
+        if dupes:
+            raise ValueError(f"joints driven twice (by an actuator or coupling): {dupes}")
+        return self
+
+
+@dataclasses.dataclass(frozen=True)
+class _Joint:
+    name: str
+    kind: str  # revolute | continuous | prismatic | fixed
+    parent: str
+    child: str
+    T_origin: np.ndarray
+    axis: np.ndarray
+    limits: tuple[float, float]
+
+
+class Gripper:
+    """A validated gripper folder: spec, description path and kinematics."""
+
+    def __init__(self, folder: Path, spec: GripperSpec):
+        self.folder = folder
+        self.spec = spec
+        self.description_path = (folder / spec.description).resolve()
+        if not self.description_path.is_file():
+            raise ConfigError(f"{folder / 'gripper.yaml'} description: file not found: {spec.description}")
+        self._parse_urdf()
+        self._check_names()
+
+    @staticmethod
+    def load(folder: Path | str) -> Gripper:
+        folder = Path(folder)
+        spec_path = folder / "gripper.yaml"
+        if not spec_path.is_file():
+            raise ConfigError(f"{folder}: not a gripper folder (no gripper.yaml)")
+        data, positions = load_yaml(spec_path)
+        return Gripper(folder, validate_model(GripperSpec, data, str(spec_path), positions))
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def n_fingers(self) -> int:
+        return len(self.spec.fingers)
+
+    @property
+    def n_actuators(self) -> int:
+        return len(self.spec.actuators)
+
+    @cached_property
+    def content_hash(self) -> str:
+        h = hashlib.sha256()
+        for path in sorted(p for p in self.folder.rglob("*") if p.is_file()):
+            h.update(path.relative_to(self.folder).as_posix().encode())
+            h.update(path.read_bytes())
+        return h.hexdigest()[:16]
+
+    # --- description -------------------------------------------------------------------------------------
+    def _parse_urdf(self) -> None:
+        try:
+            root = ET.parse(self.description_path).getroot()
+        except ET.ParseError as exc:
+            raise ConfigError(f"{self.description_path}: malformed URDF: {exc}") from exc
+        self.links = [link.get("name") for link in root.findall("link")]
+        joints = []
+        for j in root.findall("joint"):
+            origin = j.find("origin")
+            xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+            rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
+            axis_el = j.find("axis")
+            axis = np.array([float(v) for v in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split()])
+            limit = j.find("limit")
+            lo = float(limit.get("lower", 0)) if limit is not None else 0.0
+            hi = float(limit.get("upper", 0)) if limit is not None else 0.0
+            joints.append(
+                _Joint(
+                    name=j.get("name"),
+                    kind=j.get("type"),
+                    parent=j.find("parent").get("link"),
+                    child=j.find("child").get("link"),
+                    T_origin=make_transform(rpy_matrix(rpy), np.array(xyz)),
+                    axis=axis / np.linalg.norm(axis),
+                    limits=(lo, hi),
+                )
+            )
+        children = {j.child for j in joints}
+        roots = [name for name in self.links if name not in children]
+        if len(roots) != 1:
+            raise ConfigError(f"{self.description_path}: expected one root link, found {roots}")
+        self.root_link = roots[0]
+        # Topological order, so a parent's transform is known before its children's.
+        by_parent: dict[str, list[_Joint]] = {}
+        for j in joints:
+            by_parent.setdefault(j.parent, []).append(j)
+        order, frontier = [], [self.root_link]
+        while frontier:
+            link = frontier.pop(0)
+            for j in by_parent.get(link, []):
+                order.append(j)
+                frontier.append(j.child)
+        self.joints = order
+        self.collision_shapes = []  # (link, kind, size, T_shape_link) for recordings
+        for link in root.findall("link"):
+            for col in link.findall("collision"):
+                origin = col.find("origin")
+                xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+                rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
+                geom = col.find("geometry")
+                shape = geom[0] if geom is not None and len(geom) else None
+                if shape is None:
+                    continue
+                size = {
+                    "box": lambda e: [float(v) for v in e.get("size").split()],
+                    "sphere": lambda e: [float(e.get("radius"))],
+                    "cylinder": lambda e: [float(e.get("radius")), float(e.get("length"))],
+                    "mesh": lambda e: [float(v) for v in e.get("scale", "1 1 1").split()],
+                }.get(shape.tag, lambda e: [])(shape)
+                T = make_transform(rpy_matrix(rpy), np.array(xyz))
+                mesh_file = str((self.description_path.parent / shape.get("filename", "")).resolve())
+                self.collision_shapes.append((link.get("name"), shape.tag, size, T, mesh_file))
+        self.parent_joint = {j.child: j for j in order}
+        self.movable_joints = [j.name for j in order if j.kind != "fixed"]
+
+    def _check_names(self) -> None:
+        where = f"{self.folder / 'gripper.yaml'}"
+        links, movable = set(self.links), set(self.movable_joints)
+        for i, f in enumerate(self.spec.fingers):
+            if f.link not in links:
+                raise ConfigError(f"{where} fingers.{i}.link: no link {f.link!r} in {self.description_path.name}")
+        if self.spec.palm.link not in links:
+            raise ConfigError(f"{where} palm.link: no link {self.spec.palm.link!r} in {self.description_path.name}")
+        for i, a in enumerate(self.spec.actuators):
+            if a.joint not in movable:
+                raise ConfigError(f"{where} actuators.{i}.joint: no movable joint {a.joint!r}")
+        for i, c in enumerate(self.spec.couplings):
+            if c.joint not in movable:
+                raise ConfigError(f"{where} couplings.{i}.joint: no movable joint {c.joint!r}")
+        for i, loop in enumerate(self.spec.closed_loops):
+            for side in ("link_a", "link_b"):
+                if getattr(loop, side) not in links:
+                    raise ConfigError(f"{where} closed_loops.{i}.{side}: no link {getattr(loop, side)!r}")
+
+    # --- actuators → joints ------------------------------------------------------------------------------
+    @cached_property
+    def actuator_ranges(self) -> np.ndarray:
+        return np.array([a.range for a in self.spec.actuators], float)
+
+    @cached_property
+    def open_actuators(self) -> np.ndarray:
+        return np.array([a.open for a in self.spec.actuators], float)
+
+    @cached_property
+    def driven_joints(self) -> list[str]:
+        """Joints with a drive: actuated joints then coupled joints (each gets a position servo)."""
+        return [a.joint for a in self.spec.actuators] + [c.joint for c in self.spec.couplings]
+
+    @cached_property
+    def coupling_matrix(self) -> tuple[np.ndarray, np.ndarray]:
+        """(C, d) with joint targets q_driven = C @ a + d for actuator values a."""
+        names = [a.name for a in self.spec.actuators]
+        C = np.zeros((len(self.driven_joints), len(names)))
+        d = np.zeros(len(self.driven_joints))
+        for i in range(len(names)):
+            C[i, i] = 1.0
+        for k, c in enumerate(self.spec.couplings):
+            C[len(names) + k, names.index(c.actuator)] = c.a
+            d[len(names) + k] = c.b
+        return C, d
+
+    def joint_targets(self, actuators: np.ndarray) -> np.ndarray:
+        """Driven-joint targets for actuator values (..., A) → (..., len(driven_joints))."""
+        C, d = self.coupling_matrix
+        return np.asarray(actuators) @ C.T + d
+
+    def drive_limits(self) -> list[tuple[float, float]]:
+        """(kp, max_force) per driven joint, a coupled joint inheriting its actuator's drive."""
+        by_name = {a.name: a for a in self.spec.actuators}
+        out = [(a.kp, a.max_force) for a in self.spec.actuators]
+        out += [(by_name[c.actuator].kp, by_name[c.actuator].max_force) for c in self.spec.couplings]
+        return out
+
+    def pregrasp_actuators(self, actuators: np.ndarray) -> np.ndarray:
+        """Open closing actuators, preshape actuators already at their planned values."""
+        preshape = np.array([a.preshape for a in self.spec.actuators])
+        return np.where(preshape, actuators, self.open_actuators)
+
+    def closing_targets(self, actuators: np.ndarray) -> np.ndarray:
+        """Targets a little past the plan, away from the open configuration, so the fingers squeeze."""
+        squeeze = np.array([a.squeeze for a in self.spec.actuators])
+        direction = np.sign(actuators - self.open_actuators)
+        lo, hi = self.actuator_ranges.T
+        return np.clip(actuators + squeeze * direction, lo, hi)
+
+    # --- kinematics ---------------------------------------------------------------------------------------
+    @cached_property
+    def T_palm_root(self) -> np.ndarray:
+        """Palm frame in the root-link frame (the palm link must be rigid with the root)."""
+        T = self.link_transforms(self.open_actuators[None])[self.spec.palm.link][0]
+        return T @ make_transform(rpy_matrix(self.spec.palm.rpy), np.array(self.spec.palm.xyz))
+
+    @cached_property
+    def approach_palm(self) -> np.ndarray:
+        a = np.array(self.spec.palm.approach, float)
+        return a / np.linalg.norm(a)
+
+    def link_transforms(self, actuators: np.ndarray) -> dict[str, np.ndarray]:
+        """Link frames in the root frame for a batch of actuator values (B, A) → {link: (B, 4, 4)}."""
+        actuators = np.atleast_2d(actuators)
+        B = len(actuators)
+        q_driven = self.joint_targets(actuators)
+        q_index = {name: i for i, name in enumerate(self.driven_joints)}
+        frames = {self.root_link: np.broadcast_to(np.eye(4), (B, 4, 4))}
+        for j in self.joints:
+            T = frames[j.parent] @ j.T_origin
+            if j.kind != "fixed":
+                q = q_driven[:, q_index[j.name]] if j.name in q_index else np.zeros(B)
+                motion = np.broadcast_to(np.eye(4), (B, 4, 4)).copy()
+                if j.kind == "prismatic":
+                    motion[:, :3, 3] = q[:, None] * j.axis
+                else:
+                    motion[:, :3, :3] = axis_angle_matrices(j.axis, q)
+                T = T @ motion
+            frames[j.child] = T
+        return frames
+
+    def fingertips_palm(self, actuators: np.ndarray) -> np.ndarray:
+        """Fingertip positions in the palm frame: (B, A) → (B, N, 3)."""
+        frames = self.link_transforms(actuators)
+        T_root_palm = invert(self.T_palm_root)
+        tips = []
+        for f in self.spec.fingers:
+            T = frames[f.link]
+            p_root = T[:, :3, :3] @ np.array(f.tip) + T[:, :3, 3]
+            tips.append(p_root @ T_root_palm[:3, :3].T + T_root_palm[:3, 3])
+        return np.stack(tips, axis=1)
+
+    def fingertip_normals_palm(self, actuators: np.ndarray) -> np.ndarray:
+        """Unit pad normals (the direction each pad pushes) in the palm frame: (B, A) → (B, N, 3)."""
+        frames = self.link_transforms(actuators)
+        R_root_palm = invert(self.T_palm_root)[:3, :3]
+        normals = []
+        for f in self.spec.fingers:
+            n = np.array(f.pad_normal, float)
+            normals.append((frames[f.link][:, :3, :3] @ (n / np.linalg.norm(n))) @ R_root_palm.T)
+        return np.stack(normals, axis=1)
+
+    def finger_links(self) -> list[list[str]]:
+        """Links of each finger: the chain from its tip link up to the first link another finger shares."""
+        chains = []
+        for f in self.spec.fingers:
+            chain, link = [], f.link
+            while link != self.root_link:
+                chain.append(link)
+                link = self.parent_joint[link].parent
+            chains.append(chain)
+        shared = {link for i, c in enumerate(chains) for link in c if any(link in o for o in chains[:i] + chains[i + 1 :])}
+        return [[link for link in c if link not in shared] for c in chains]
+
+    def workspace(self, rows: int = 4096, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Fingertip workspace (paper §IV-A): (L, N, 3) fingertips in the palm frame and (L, A) actuators.
+
+        Actuator space is sampled by a scrambled Sobol sequence (low discrepancy, deterministic per seed).
+        Open-chain kinematics are exact here; closed loops need a simulator's constraint solver.
+        """
+        from scipy.stats import qmc
+
+        if self.spec.closed_loops:
+            raise ConfigError(
+                f"{self.name}: has closed loops; its workspace must be computed by a simulator backend"
+            )
+        lo, hi = self.actuator_ranges.T
+        sample = qmc.Sobol(d=self.n_actuators, scramble=True, seed=seed).random(rows)
+        actuators = lo + sample * (hi - lo)
+        return self.fingertips_palm(actuators), actuators

@@ -1,0 +1,50 @@
+"""YCB objects from a directory the user names (suite option ``root`` or ``EGBENCH_YCB_ROOT``).
+
+Expected layout (as in ``../shared/assets/ycb``): ``<root>/<id>/<id>.obj`` in metres, original YCB frames.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import os
+from pathlib import Path
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from egbench.errors import ConfigError
+from egbench.objects import fit_extent, load_mesh, make_asset
+from egbench.types import ObjectAsset
+
+
+class YcbConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    root: str | None = Field(None, description="YCB directory; default $EGBENCH_YCB_ROOT")
+    include: list[str] = ["*"]
+    exclude: list[str] = []
+    max_extent: float | None = Field(None, gt=0, description="scale larger objects down to this size (m)")
+
+
+class YcbObjectSet:
+    Config = YcbConfig
+
+    def __init__(self, config: YcbConfig, seed: int):
+        root = config.root or os.environ.get("EGBENCH_YCB_ROOT")
+        if not root:
+            raise ConfigError("object set ycb: set options.root or EGBENCH_YCB_ROOT to the YCB directory")
+        self.root = Path(root).expanduser()
+        if not self.root.is_dir():
+            raise ConfigError(f"object set ycb: options.root {self.root} is not a directory")
+        self.config = config
+        self.seed = seed
+
+    def list_objects(self) -> list[str]:
+        names = sorted(p.name for p in self.root.iterdir() if (p / f"{p.name}.obj").is_file())
+        keep = [n for n in names if any(fnmatch.fnmatch(n, p) for p in self.config.include)]
+        return [n for n in keep if not any(fnmatch.fnmatch(n, p) for p in self.config.exclude)]
+
+    def load(self, name: str) -> ObjectAsset:
+        path = self.root / name / f"{name}.obj"
+        if not path.is_file():
+            raise ConfigError(f"object set ycb: no {path}")
+        vertices, faces = load_mesh(path)
+        return make_asset(name, fit_extent(vertices, self.config.max_extent), faces, "ycb")

@@ -1,0 +1,60 @@
+"""Point-cloud utilities: farthest point sampling, normal estimation, surface sampling."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def farthest_point_sampling(points: np.ndarray, m: int, rng: np.random.Generator) -> np.ndarray:
+    """Indices of m points chosen greedily to be farthest from those already chosen (start seeded)."""
+    n = len(points)
+    if n == 0:
+        return np.zeros(0, dtype=int)
+    if m >= n:
+        # Fewer points than asked: keep them all, repeating some so the cloud always has m points.
+        extra = rng.choice(n, size=m - n, replace=True) if m > n else np.zeros(0, int)
+        return np.concatenate([np.arange(n), extra])
+    chosen = np.empty(m, dtype=int)
+    chosen[0] = rng.integers(n)
+    dist = np.sum((points - points[chosen[0]]) ** 2, axis=1)
+    for i in range(1, m):
+        chosen[i] = int(np.argmax(dist))
+        np.minimum(dist, np.sum((points - points[chosen[i]]) ** 2, axis=1), out=dist)
+    return chosen
+
+
+def estimate_normals(points: np.ndarray, k: int = 16, viewpoint: np.ndarray | None = None) -> np.ndarray:
+    """Unit normals by PCA over the k nearest neighbours, oriented towards the viewpoint.
+
+    A camera sees only surfaces facing it, so orienting towards the camera gives outward normals.
+    """
+    from scipy.spatial import cKDTree
+
+    k = min(k, len(points))
+    _, idx = cKDTree(points).query(points, k=k)
+    neighbours = points[idx]  # (M, k, 3)
+    centred = neighbours - neighbours.mean(axis=1, keepdims=True)
+    cov = np.einsum("mki,mkj->mij", centred, centred)
+    _, vecs = np.linalg.eigh(cov)
+    normals = vecs[:, :, 0]  # eigenvector of the smallest eigenvalue
+    if viewpoint is not None:
+        flip = np.einsum("mi,mi->m", normals, viewpoint - points) < 0
+        normals[flip] *= -1
+    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
+def sample_surface(
+    vertices: np.ndarray, faces: np.ndarray, n: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """n points uniformly over a triangle mesh's area, with the faces' unit normals."""
+    tri = vertices[faces]
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    area = np.linalg.norm(cross, axis=1)
+    face = rng.choice(len(faces), size=n, p=area / area.sum())
+    u, v = rng.random(n), rng.random(n)
+    flip = u + v > 1
+    u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
+    t = tri[face]
+    points = t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
+    normals = cross[face] / area[face, None]
+    return points, normals

@@ -1,0 +1,57 @@
+"""Trial-protocol presets: versioned, closed settings (a changed success rule is a new ``-vN``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from egbench.errors import ConfigError
+
+
+class CameraSettings(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    eye: list[float] = Field([1.0, 0.0, 0.6], min_length=3, max_length=3)
+    target: list[float] = Field([0.5, 0.0, 0.0], min_length=3, max_length=3)
+    fovy_deg: float = Field(45.0, gt=0, lt=180)
+    width: int = Field(640, ge=16)
+    height: int = Field(480, ge=16)
+
+
+class ProtocolSettings(BaseModel):
+    """Everything that decides a trial's outcome. Times in seconds (simulated), lengths in metres."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    name: str = "efficientgrasp-v1"
+    camera: CameraSettings = CameraSettings()
+    cloud_points: int = Field(2048, ge=16, description="points in the observed cloud (paper: 2048)")
+    placement_centre: list[float] = Field([0.5, 0.0], min_length=2, max_length=2)
+    placement_radius: float = Field(0.05, ge=0)
+    random_orientation: bool = True
+    drop_height: float = Field(0.01, ge=0, description="gap below the object's lowest point when dropped")
+    settle_max_s: float = Field(2.0, gt=0)
+    settle_speed: float = Field(0.005, gt=0, description="settled when slower than this (m/s)")
+    ik_attempts: int = Field(8, ge=1, description="ranked contact sets tried by the IK solver, best first")
+    pregrasp_distance: float = Field(0.08, ge=0, description="palm stand-off along the contact-plane normal")
+    approach_s: float = Field(0.6, gt=0)
+    close_s: float = Field(0.6, gt=0)
+    squeeze_s: float = Field(0.3, ge=0)
+    lift_height: float = Field(0.10, gt=0)
+    lift_s: float = Field(1.0, gt=0)
+    hold_s: float = Field(5.0, ge=0)
+    control_dt: float = Field(0.01, gt=0, description="period of wrist and finger commands")
+    record_dt: float = Field(0.02, gt=0, description="period of recorded frames")
+    approach_displacement_limit: float = Field(0.02, gt=0, description="object pushed further = collision")
+    success_height: float = Field(0.05, gt=0, description="object's lowest point above the table at the end")
+    min_fingers: int = Field(2, ge=1, description="fingers touching the object at the end (capped at N)")
+
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "efficientgrasp-v1": {},
+}
+
+
+def resolve_protocol(preset: str, overrides: dict[str, Any] | None = None) -> ProtocolSettings:
+    if preset not in PRESETS:
+        raise ConfigError(f"unknown protocol preset {preset!r}; known: {', '.join(PRESETS)}")
+    return ProtocolSettings.model_validate({**PRESETS[preset], **(overrides or {}), "name": preset})

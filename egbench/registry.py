@@ -1,0 +1,159 @@
+"""Name → plugin registry over entry-point groups, lazy and with provenance.
+
+Listing reads entry-point metadata only; ``get`` imports the one plugin asked for and caches it. A plugin that
+fails to import is reported by name, distribution and original error, and never breaks the others.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import importlib.metadata as md
+import os
+from collections.abc import Iterable
+from typing import Any
+
+from egbench.errors import ConfigError, PluginLoadError, UnknownPluginError
+
+GROUPS: dict[str, str] = {
+    "simulators": "egbench.simulators",
+    "grippers": "egbench.grippers",
+    "contact_generators": "egbench.contact_generators",
+    "ik_solvers": "egbench.ik_solvers",
+    "object_sets": "egbench.object_sets",
+}
+
+# The distribution that usually provides a plugin, for the "is it installed?" hint.
+_KNOWN_DISTRIBUTIONS = {"pybullet": "egbench[pybullet]", "sapien": "egbench-sapien", "pssn": "egbench-pssn"}
+
+
+@dataclasses.dataclass(frozen=True)
+class PluginInfo:
+    name: str
+    group: str
+    value: str
+    distribution: str
+    version: str
+
+    @staticmethod
+    def from_entry_point(ep: md.EntryPoint) -> PluginInfo:
+        dist = ep.dist
+        return PluginInfo(
+            name=ep.name,
+            group=ep.group,
+            value=ep.value,
+            distribution=dist.name if dist is not None else "?",
+            version=dist.version if dist is not None else "?",
+        )
+
+
+class Registry:
+    """Plugins of every group. Built from an injectable list of entry points so tests need no global state."""
+
+    def __init__(self, entry_points: Iterable[md.EntryPoint] | None = None, disabled: Iterable[str] = ()):
+        if entry_points is None:
+            entry_points = [ep for group in GROUPS.values() for ep in md.entry_points(group=group)]
+        self._disabled = set(disabled)
+        self._entry_points: dict[str, dict[str, md.EntryPoint]] = {g: {} for g in GROUPS}
+        self.conflicts: list[str] = []
+        group_by_value = {v: k for k, v in GROUPS.items()}
+        for ep in entry_points:
+            kind = group_by_value.get(ep.group)
+            if kind is None or ep.name in self._disabled:
+                continue
+            existing = self._entry_points[kind].get(ep.name)
+            if existing is not None and PluginInfo.from_entry_point(existing).distribution != (
+                PluginInfo.from_entry_point(ep).distribution
+            ):
+                self.conflicts.append(
+                    f"{kind} plugin {ep.name!r} is declared by both "
+                    f"{PluginInfo.from_entry_point(existing).distribution} and "
+                    f"{PluginInfo.from_entry_point(ep).distribution}"
+                )
+                continue
+            self._entry_points[kind][ep.name] = ep
+        self._loaded: dict[tuple[str, str], Any] = {}
+
+    @staticmethod
+    def default() -> Registry:
+        disabled = [n.strip() for n in os.environ.get("EGBENCH_DISABLE_PLUGINS", "").split(",") if n.strip()]
+        return Registry(disabled=disabled)
+
+    def names(self, kind: str) -> list[str]:
+        return sorted(self._entry_points[_check_kind(kind)])
+
+    def info(self, kind: str, name: str) -> PluginInfo:
+        return PluginInfo.from_entry_point(self._entry_point(kind, name))
+
+    def all_info(self) -> list[PluginInfo]:
+        return [self.info(kind, name) for kind in GROUPS for name in self.names(kind)]
+
+    def check_name(self, kind: str, name: str) -> None:
+        self._entry_point(kind, name)
+
+    def get(self, kind: str, name: str) -> Any:
+        """Import and return the object an entry point names (a class, factory or gripper folder)."""
+        key = (kind, name)
+        if key in self._loaded:
+            return self._loaded[key]
+        ep = self._entry_point(kind, name)
+        info = PluginInfo.from_entry_point(ep)
+        try:
+            obj = ep.load()
+        except Exception as exc:
+            raise PluginLoadError(
+                f"{kind} plugin {name!r} ({info.distribution} {info.version}, {ep.value}) failed to load: "
+                f"{type(exc).__name__}: {exc}"
+            ) from exc
+        _validate(kind, name, info, obj)
+        self._loaded[key] = obj
+        return obj
+
+    def load_status(self, kind: str, name: str) -> str:
+        try:
+            self.get(kind, name)
+        except PluginLoadError as exc:
+            return f"failed: {exc.__cause__!r}" if exc.__cause__ else f"failed: {exc}"
+        return "ok"
+
+    def _entry_point(self, kind: str, name: str) -> md.EntryPoint:
+        eps = self._entry_points[_check_kind(kind)]
+        if name in eps:
+            return eps[name]
+        known = sorted(eps)
+        hint = difflib.get_close_matches(name, known, n=1)
+        did_you_mean = f" Did you mean {hint[0]!r}?" if hint else ""
+        installed = (
+            f" Is {_KNOWN_DISTRIBUTIONS[name]} installed?" if name in _KNOWN_DISTRIBUTIONS else ""
+        )
+        disabled = " (disabled by EGBENCH_DISABLE_PLUGINS)" if name in self._disabled else ""
+        raise UnknownPluginError(
+            f"unknown {kind[:-1].replace('_', ' ')} {name!r}{disabled}; known: "
+            f"{', '.join(known) or '(none)'}.{did_you_mean}{installed}"
+        )
+
+
+def _check_kind(kind: str) -> str:
+    if kind not in GROUPS:
+        raise ConfigError(f"unknown plugin kind {kind!r}; known: {', '.join(GROUPS)}")
+    return kind
+
+
+_REQUIRED_METHODS = {
+    "simulators": ("make_scene",),
+    "contact_generators": ("propose",),
+    "ik_solvers": ("solve",),
+    "object_sets": ("list_objects", "load"),
+}
+
+
+def _validate(kind: str, name: str, info: PluginInfo, obj: Any) -> None:
+    """Reject a plugin that lacks its group's methods when it is loaded, not in trial 3,000."""
+    if kind == "grippers":
+        return  # a folder (Traversable or path); its gripper.yaml is validated when it is opened
+    missing = [m for m in _REQUIRED_METHODS[kind] if not callable(getattr(obj, m, None))]
+    if missing:
+        raise PluginLoadError(
+            f"{kind} plugin {name!r} from {info.distribution} {info.version} ({info.value}) lacks "
+            f"{', '.join(missing)}"
+        )

@@ -1,0 +1,218 @@
+"""Running a suite: skip finished trials, run the rest in this process or a pool, store each as it finishes."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import dataclasses
+import json
+import multiprocessing
+import platform
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import egbench
+from egbench.errors import ConfigError, EgbenchError
+from egbench.gripper import Gripper
+from egbench.objects.selection import open_object_set
+from egbench.protocol import ProtocolSettings
+from egbench.registry import Registry
+from egbench.store import ResultStore
+from egbench.suite import LoadedSuite, expand
+from egbench.types import FailureReason, TrialResult, TrialSpec
+
+RECORDINGS = "recordings"
+
+
+def resolve_gripper(registry: Registry, name: str, path: str | None = None) -> Gripper:
+    if path is not None:
+        return Gripper.load(Path(path).expanduser())
+    folder = registry.get("grippers", name)
+    return Gripper.load(Path(str(folder)))
+
+
+class WorkerContext:
+    """Plugins, grippers, objects and scenes of one process, built once and reused across its trials."""
+
+    def __init__(self, registry: Registry | None = None):
+        self.registry = registry or Registry.default()
+        self._cache: dict[tuple, Any] = {}
+
+    def _cached(self, key: tuple, build: Callable[[], Any]) -> Any:
+        if key not in self._cache:
+            self._cache[key] = build()
+        return self._cache[key]
+
+    def _plugin(self, kind: str, name: str, options: dict[str, Any]) -> Any:
+        def build():
+            cls = self.registry.get(kind, name)
+            config_cls = getattr(cls, "Config", None)
+            return cls(config_cls.model_validate(options)) if config_cls else cls()
+
+        return self._cached((kind, name, json.dumps(options, sort_keys=True)), build)
+
+    def gripper(self, spec: TrialSpec) -> Gripper:
+        path = spec.plugin_options.get("gripper", {}).get("path")
+        return self._cached(("gripper", spec.gripper, path), lambda: resolve_gripper(self.registry, spec.gripper, path))
+
+    def run(self, spec: TrialSpec, out_dir: Path | None, record: bool) -> TrialResult:
+        from egbench.trial import run_trial
+
+        settings = ProtocolSettings.model_validate(spec.protocol)
+        result: dict[str, Any] = {"timings_s": {}}
+        backend: dict[str, Any] = {}
+        gripper = asset = None
+        try:
+            gripper = self.gripper(spec)
+            options = spec.plugin_options
+            object_set = self._cached(
+                ("object_set", spec.object_set, json.dumps(options["object_set"], sort_keys=True), spec.suite_seed),
+                lambda: open_object_set(self.registry, spec.object_set, options["object_set"], spec.suite_seed),
+            )
+            asset = self._cached(("asset", id(object_set), spec.object_name), lambda: object_set.load(spec.object_name))
+            simulator = self._plugin("simulators", spec.simulator, options["simulator"])
+            scene_key = ("scene", spec.simulator, json.dumps(options["simulator"], sort_keys=True), gripper.name,
+                         gripper.content_hash, json.dumps(spec.protocol["camera"], sort_keys=True))
+            scene = self._cached(scene_key, lambda: simulator.make_scene(gripper, spec.protocol["camera"]))
+            generator = self._plugin("contact_generators", spec.generator, options["generator"])
+            ik = self._plugin("ik_solvers", spec.ik_solver, options["ik_solver"])
+            result = run_trial(spec, scene, gripper, asset, generator, ik, settings, record)
+            backend = scene.info()
+            failure = result["failure"]
+        except EgbenchError as exc:
+            failure, result["error"] = FailureReason.error(exc), str(exc)
+        except Exception as exc:  # a trial's bug must not lose the suite: record it and go on
+            failure = FailureReason.error(exc)
+            result["error"] = "".join(traceback.format_exception_only(exc)).strip()
+            result["traceback"] = traceback.format_exc(limit=8)
+
+        recording = None
+        if record and out_dir is not None and gripper is not None and asset is not None and "trace" in result:
+            from egbench.recorder import write_recording
+
+            path = write_recording(out_dir / RECORDINGS / f"{spec.trial_id}.rrd", spec, gripper, asset, result,
+                                   None if failure is None else str(failure))
+            recording = str(path.relative_to(out_dir))
+        outcome = result.get("outcome")
+        details = {k: result[k] for k in ("error", "traceback", "detail", "ik_residual_mm") if k in result}
+        if outcome is not None:
+            details.update(
+                displacement_on_approach_m=outcome.object_displacement_on_approach_m,
+                fingers_after_close=outcome.fingers_in_contact_after_close,
+                fingers_at_end=outcome.fingers_in_contact_at_end,
+                object_lift_m=outcome.object_lift_m,
+                sim_steps=outcome.sim_steps,
+            )
+        plan = result.get("plan")
+        if plan is not None:
+            details["residual_per_finger_mm"] = (plan.residual_per_finger * 1000).tolist()
+            details["actuators"] = np.asarray(plan.actuators).tolist()
+        return TrialResult(
+            trial_id=spec.trial_id,
+            spec=spec,
+            success=failure is None,
+            failure=None if failure is None else str(failure),
+            gqs=result.get("gqs"),
+            ik_error_mm=result.get("ik_error_mm"),
+            ik_residual_mm=result.get("ik_residual_mm"),
+            timings_s=result.get("timings_s", {}),
+            recording=recording,
+            backend=backend,
+            details=details,
+        )
+
+
+_WORKER: WorkerContext | None = None
+
+
+def _worker_init() -> None:
+    global _WORKER
+    _WORKER = WorkerContext()
+
+
+def _worker_run(spec_json: str, out_dir: str | None, record: bool) -> TrialResult:
+    assert _WORKER is not None
+    return _WORKER.run(TrialSpec.from_json(spec_json), Path(out_dir) if out_dir else None, record)
+
+
+@dataclasses.dataclass
+class RunSummary:
+    total: int
+    skipped: int
+    ran: int
+    succeeded: int
+    interrupted: bool = False
+
+
+def provenance(registry: Registry, loaded: LoadedSuite) -> dict[str, Any]:
+    return {
+        "egbench_version": egbench.__version__,
+        "python": platform.python_version(),
+        "suite": loaded.suite.name,
+        "suite_hash": loaded.hash,
+        "suite_json": loaded.suite.model_dump(mode="json"),
+        "plugins": [dataclasses.asdict(info) for info in registry.all_info()],
+    }
+
+
+def run_suite(
+    loaded: LoadedSuite,
+    out_dir: Path,
+    registry: Registry | None = None,
+    workers: int | None = None,
+    record: bool = True,
+    on_result: Callable[[TrialResult], None] | None = None,
+    on_start: Callable[[int, int], None] | None = None,
+    limit: int | None = None,
+) -> RunSummary:
+    """Run every unfinished trial of a suite into ``out_dir``; finished trials are never run twice."""
+    registry = registry or Registry.default()
+    specs = expand(loaded, registry)
+    ids = [s.trial_id for s in specs]
+    if len(set(ids)) != len(ids):
+        raise ConfigError(f"{loaded.path}: the suite lists the same trial twice (duplicate entries?)")
+    store = ResultStore(out_dir)
+    store.set_meta(provenance(registry, loaded))
+    done = store.finished_ids()
+    todo = [s for s in specs if s.trial_id not in done]
+    # Trials that share a scene run together so each process builds it once.
+    todo.sort(key=lambda s: (s.simulator, s.gripper, s.object_set, s.object_name, s.generator, s.ik_solver,
+                             s.trial_index))
+    if limit is not None:
+        todo = todo[:limit]
+    summary = RunSummary(total=len(specs), skipped=len(specs) - len(todo), ran=0, succeeded=0)
+    if on_start:
+        on_start(len(specs), summary.skipped)
+    workers = workers or loaded.suite.workers
+
+    def finished(result: TrialResult) -> None:
+        store.add(result)
+        summary.ran += 1
+        summary.succeeded += int(result.success)
+        if on_result:
+            on_result(result)
+
+    try:
+        if workers <= 1 or len(todo) <= 1:
+            context = WorkerContext(registry)
+            for spec in todo:
+                finished(context.run(spec, out_dir, record))
+        else:
+            ctx = multiprocessing.get_context("spawn")
+            with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init) as pool:
+                futures = [pool.submit(_worker_run, s.canonical_json(), str(out_dir), record) for s in todo]
+                try:
+                    for future in cf.as_completed(futures):
+                        finished(future.result())
+                except KeyboardInterrupt:
+                    for f in futures:
+                        f.cancel()
+                    raise
+    except KeyboardInterrupt:
+        summary.interrupted = True
+    finally:
+        store.close()
+    return summary

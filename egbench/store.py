@@ -1,0 +1,114 @@
+"""Results store: SQLite in the output directory, one row per finished trial, committed atomically.
+
+Schema history:
+  1 — trials (coordinates, outcome, spec and payload JSON), meta key/value, schema_version.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import sqlite3
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from egbench.errors import StoreError
+from egbench.types import TrialResult, TrialSpec
+
+SCHEMA_VERSION = 1
+RESULT_VERSION = 1
+FILENAME = "results.sqlite"
+
+_DDL = """
+CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS trials (
+    trial_id TEXT PRIMARY KEY,
+    suite TEXT NOT NULL,
+    simulator TEXT NOT NULL,
+    gripper TEXT NOT NULL,
+    arm TEXT NOT NULL,
+    generator TEXT NOT NULL,
+    ik_solver TEXT NOT NULL,
+    object_set TEXT NOT NULL,
+    object_name TEXT NOT NULL,
+    trial_index INTEGER NOT NULL,
+    seed INTEGER NOT NULL,
+    success INTEGER NOT NULL,
+    failure TEXT,
+    gqs REAL,
+    ik_error_mm REAL,
+    recording TEXT,
+    spec_json TEXT NOT NULL,
+    payload_json TEXT NOT NULL,
+    result_version INTEGER NOT NULL,
+    finished_at TEXT NOT NULL
+);
+"""
+
+COLUMNS = ("trial_id", "suite", "simulator", "gripper", "arm", "generator", "ik_solver", "object_set",
+           "object_name", "trial_index", "seed", "success", "failure", "gqs", "ik_error_mm", "recording",
+           "spec_json", "payload_json", "result_version", "finished_at")
+
+
+class ResultStore:
+    """One writer (the parent process); readers may open the same file at any time (WAL)."""
+
+    def __init__(self, directory: Path, create: bool = True):
+        self.path = Path(directory) / FILENAME
+        if not create and not self.path.is_file():
+            raise StoreError(f"{directory}: no results store ({FILENAME}); run a suite into it first")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._db = sqlite3.connect(self.path, timeout=30)
+        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute("PRAGMA synchronous=FULL")
+        with self._db:
+            self._db.executescript(_DDL)
+            row = self._db.execute("SELECT version FROM schema_version").fetchone()
+            if row is None:
+                self._db.execute("INSERT INTO schema_version VALUES (?)", (SCHEMA_VERSION,))
+            elif row[0] != SCHEMA_VERSION:
+                raise StoreError(
+                    f"{self.path}: results schema version {row[0]}, this egbench reads {SCHEMA_VERSION}"
+                )
+
+    def set_meta(self, values: dict[str, Any]) -> None:
+        with self._db:
+            self._db.executemany(
+                "INSERT INTO meta VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value",
+                [(k, json.dumps(v, sort_keys=True)) for k, v in values.items()],
+            )
+
+    def meta(self) -> dict[str, Any]:
+        return {k: json.loads(v) for k, v in self._db.execute("SELECT key, value FROM meta")}
+
+    def finished_ids(self) -> set[str]:
+        return {row[0] for row in self._db.execute("SELECT trial_id FROM trials")}
+
+    def add(self, result: TrialResult) -> None:
+        spec = result.spec
+        row = (
+            result.trial_id, spec.suite, spec.simulator, spec.gripper, spec.arm, spec.generator, spec.ik_solver,
+            spec.object_set, spec.object_name, spec.trial_index, spec.seed, int(result.success), result.failure,
+            result.gqs, result.ik_error_mm, result.recording, spec.canonical_json(), result.payload_json(),
+            RESULT_VERSION, datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        )
+        with self._db:  # one transaction per trial: a crash loses at most the trial in flight
+            self._db.execute(
+                f"INSERT OR REPLACE INTO trials ({', '.join(COLUMNS)}) VALUES ({', '.join('?' * len(COLUMNS))})", row
+            )
+
+    def rows(self) -> Iterator[dict[str, Any]]:
+        cursor = self._db.execute(f"SELECT {', '.join(COLUMNS)} FROM trials ORDER BY trial_id")
+        for values in cursor:
+            yield dict(zip(COLUMNS, values, strict=True))
+
+    def spec(self, trial_id: str) -> TrialSpec:
+        row = self._db.execute("SELECT spec_json FROM trials WHERE trial_id = ?", (trial_id,)).fetchone()
+        if row is None:
+            raise StoreError(f"{self.path}: no trial {trial_id!r}")
+        return TrialSpec.from_json(row[0])
+
+    def close(self) -> None:
+        self._db.close()

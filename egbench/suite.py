@@ -1,0 +1,207 @@
+"""Suite YAML: a validated description of a benchmark that expands to the cartesian product of TrialSpecs."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from egbench.errors import ConfigError
+from egbench.protocol import PRESETS, resolve_protocol
+from egbench.registry import Registry
+from egbench.seeding import derive_seed
+from egbench.types import TrialSpec
+from egbench.yamlio import Positions, format_validation_error, line_of, load_yaml
+
+_NAME = r"^[a-z][a-z0-9_]*$"
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PluginRef(_Strict):
+    name: str = Field(pattern=_NAME)
+    options: dict[str, Any] = {}
+
+
+class GripperRef(_Strict):
+    name: str = Field(pattern=_NAME)
+    arm: Literal["floating"] = "floating"
+    path: str | None = Field(None, description="a gripper folder on disk instead of a registered gripper")
+
+
+class ObjectSetRef(_Strict):
+    name: str = Field(pattern=_NAME)
+    count: int | None = Field(None, ge=1, description="use this many objects of the set")
+    pick: Literal["first", "random"] = Field("first", description="which objects count keeps")
+    include: list[str] = Field([], description="names (globs) to keep, before count")
+    options: dict[str, Any] = {}
+
+
+def _as_ref(value: Any) -> Any:
+    return {"name": value} if isinstance(value, str) else value
+
+
+class Suite(_Strict):
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    seed: int = 0
+    simulators: list[PluginRef] = Field(min_length=1)
+    grippers: list[GripperRef] = Field(min_length=1)
+    generators: list[PluginRef] = Field(min_length=1)
+    ik_solvers: list[PluginRef] = Field(min_length=1)
+    object_sets: list[ObjectSetRef] = Field(min_length=1)
+    trials_per_object: int = Field(5, ge=1)
+    protocol: str = "efficientgrasp-v1"
+    overrides: dict[str, Any] = {}
+    output: str | None = Field(None, description="output directory (relative to the suite file)")
+    workers: int = Field(1, ge=1)
+
+    @field_validator("simulators", "grippers", "generators", "ik_solvers", "object_sets", mode="before")
+    @classmethod
+    def _names_to_refs(cls, value: Any) -> Any:
+        return [_as_ref(v) for v in value] if isinstance(value, list) else value
+
+    @field_validator("protocol")
+    @classmethod
+    def _known_protocol(cls, value: str) -> str:
+        if value not in PRESETS:
+            raise ValueError(f"unknown protocol preset {value!r}; known: {', '.join(PRESETS)}")
+        return value
+
+
+@dataclasses.dataclass
+class LoadedSuite:
+    suite: Suite
+    path: Path
+    positions: Positions
+
+    @property
+    def source(self) -> str:
+        return str(self.path)
+
+    def where(self, *loc: Any) -> str:
+        line = line_of(self.positions, loc)
+        return f"{self.path}:{line}" if line else str(self.path)
+
+    @property
+    def hash(self) -> str:
+        return hashlib.sha256(self.suite.model_dump_json().encode()).hexdigest()[:12]
+
+    def output_dir(self, override: str | Path | None = None) -> Path:
+        if override is not None:
+            return Path(override)
+        if self.suite.output:
+            return (self.path.parent / self.suite.output).resolve()
+        return Path("runs") / self.suite.name
+
+
+def load_suite(path: str | Path) -> LoadedSuite:
+    path = Path(path)
+    data, positions = load_yaml(path)
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}:1: a suite is a mapping of fields (name, simulators, grippers, …)")
+    try:
+        suite = Suite.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, str(path), positions)) from exc
+    return LoadedSuite(suite, path, positions)
+
+
+def _check_options(loaded: LoadedSuite, registry: Registry, kind: str, field: str, i: int, ref) -> dict[str, Any]:
+    """Validate a plugin's options against its own Config; errors carry the suite path and line."""
+    plugin = registry.get(kind, ref.name)
+    config_cls = getattr(plugin, "Config", None)
+    if config_cls is None:
+        if ref.options:
+            raise ConfigError(f"{loaded.where(field, i, 'options')} {field}.{i}.options: {ref.name} takes no options")
+        return {}
+    try:
+        return config_cls.model_validate(ref.options).model_dump(mode="json")
+    except ValidationError as exc:
+        raise ConfigError(
+            format_validation_error(exc, loaded.source, loaded.positions, prefix=(field, i, "options"))
+        ) from exc
+
+
+def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
+    """All trials of a suite, in a stable order, each with a seed from the suite seed and its coordinates.
+
+    The seed depends only on (object set, object, trial index), so every simulator, gripper, generator and IK
+    solver meets the same object in the same pose: comparisons are paired.
+    """
+    from egbench.objects.selection import select_objects
+
+    suite = loaded.suite
+    errors = []
+    for field, kind in (("simulators", "simulators"), ("generators", "contact_generators"),
+                        ("ik_solvers", "ik_solvers"), ("object_sets", "object_sets")):
+        for i, ref in enumerate(getattr(suite, field)):
+            try:
+                registry.check_name(kind, ref.name)
+            except ConfigError as exc:
+                errors.append(f"{loaded.where(field, i, 'name')} {field}.{i}.name: {exc}")
+    for i, ref in enumerate(suite.grippers):
+        if ref.path is None:
+            try:
+                registry.check_name("grippers", ref.name)
+            except ConfigError as exc:
+                errors.append(f"{loaded.where('grippers', i, 'name')} grippers.{i}.name: {exc}")
+    if errors:
+        raise ConfigError("\n".join(errors))
+
+    try:
+        protocol = resolve_protocol(suite.protocol, suite.overrides).model_dump(mode="json")
+    except ValidationError as exc:
+        raise ConfigError(
+            format_validation_error(exc, loaded.source, loaded.positions, prefix=("overrides",))
+        ) from exc
+
+    options: dict[str, dict[str, Any]] = {}
+    for field, kind in (("simulators", "simulators"), ("generators", "contact_generators"),
+                        ("ik_solvers", "ik_solvers")):
+        for i, ref in enumerate(getattr(suite, field)):
+            options[f"{kind}:{ref.name}"] = _check_options(loaded, registry, kind, field, i, ref)
+
+    objects: list[tuple[str, str, dict[str, Any]]] = []
+    for i, ref in enumerate(suite.object_sets):
+        resolved = _check_options(loaded, registry, "object_sets", "object_sets", i, ref)
+        names = select_objects(registry, ref, resolved, suite.seed, loaded.where("object_sets", i))
+        objects += [(ref.name, name, resolved) for name in names]
+
+    specs = []
+    for sim in suite.simulators:
+        for grip in suite.grippers:
+            for gen in suite.generators:
+                for ik in suite.ik_solvers:
+                    for set_name, obj, set_options in objects:
+                        for t in range(suite.trials_per_object):
+                            plugin_options = {
+                                "simulator": options[f"simulators:{sim.name}"],
+                                "generator": options[f"contact_generators:{gen.name}"],
+                                "ik_solver": options[f"ik_solvers:{ik.name}"],
+                                "object_set": set_options,
+                                "gripper": {"path": grip.path} if grip.path else {},
+                            }
+                            specs.append(
+                                TrialSpec(
+                                    suite=suite.name,
+                                    simulator=sim.name,
+                                    gripper=grip.name,
+                                    arm=grip.arm,
+                                    generator=gen.name,
+                                    ik_solver=ik.name,
+                                    object_set=set_name,
+                                    object_name=obj,
+                                    trial_index=t,
+                                    seed=derive_seed(suite.seed, set_name, obj, t),
+                                    suite_seed=suite.seed,
+                                    protocol=protocol,
+                                    plugin_options=json.loads(json.dumps(plugin_options, sort_keys=True)),
+                                )
+                            )
+    return specs

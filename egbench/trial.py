@@ -1,0 +1,233 @@
+"""The trial protocol (DESIGN §4), written once for every backend.
+
+settle → observe → propose → IK → execute (pre-grasp, approach, close, lift, hold) → judge.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from egbench.geometry import interpolate_pose, make_transform, min_jerk
+from egbench.gripper import Gripper
+from egbench.pointcloud import estimate_normals, farthest_point_sampling
+from egbench.protocol import ProtocolSettings
+from egbench.protocols import ContactGenerator, IKSolver, Scene
+from egbench.seeding import derive_seed
+from egbench.types import (
+    ContactSet,
+    ExecutionOutcome,
+    FailureReason,
+    GraspPlan,
+    ObjectAsset,
+    ObjectCloud,
+    TrialSpec,
+)
+
+
+@contextmanager
+def _timed(timings: dict[str, float], phase: str):
+    start = time.perf_counter()
+    try:
+        yield
+    finally:
+        timings[phase] = timings.get(phase, 0.0) + time.perf_counter() - start
+
+
+def random_object_pose(asset: ObjectAsset, settings: ProtocolSettings, rng: np.random.Generator) -> np.ndarray:
+    """A seeded pose above the placement area, its lowest point ``drop_height`` above the table."""
+    R = Rotation.random(random_state=rng).as_matrix() if settings.random_orientation else np.eye(3)
+    radius = settings.placement_radius * np.sqrt(rng.random())
+    angle = rng.uniform(0, 2 * np.pi)
+    cx, cy = settings.placement_centre
+    lowest = float((asset.vertices @ R.T)[:, 2].min())
+    position = np.array([cx + radius * np.cos(angle), cy + radius * np.sin(angle), settings.drop_height - lowest])
+    return make_transform(R, position)
+
+
+def lowest_point(asset: ObjectAsset, T_object_world: np.ndarray) -> float:
+    return float((asset.vertices @ T_object_world[:3, :3].T)[:, 2].min() + T_object_world[2, 3])
+
+
+def settle(scene: Scene, settings: ProtocolSettings) -> None:
+    elapsed = 0.0
+    while elapsed < settings.settle_max_s:
+        scene.step(0.1)
+        elapsed += 0.1
+        if elapsed >= 0.3 and scene.object_speed() < settings.settle_speed:
+            break
+
+
+def observe(scene: Scene, settings: ProtocolSettings, rng: np.random.Generator) -> ObjectCloud:
+    """Segmented depth points → normals (PCA, towards the camera) → farthest point sampling."""
+    points, camera = scene.observe_points()
+    if len(points) > 4 * settings.cloud_points:
+        points = points[rng.choice(len(points), 4 * settings.cloud_points, replace=False)]
+    if len(points) < 16:
+        return ObjectCloud(points=np.zeros((0, 3)), normals=np.zeros((0, 3)))
+    normals = estimate_normals(points, k=16, viewpoint=camera)
+    keep = farthest_point_sampling(points, settings.cloud_points, rng)
+    return ObjectCloud(points=points[keep], normals=normals[keep])
+
+
+class Trace:
+    """Frames of the scene at ``record_dt`` for the recorder (empty when recording is off)."""
+
+    def __init__(self, scene: Scene, asset: ObjectAsset, period: float | None):
+        self.scene, self.asset, self.period = scene, asset, period
+        self.frames: list[dict[str, Any]] = []
+        self._next = 0.0
+
+    def maybe_record(self, phase: str) -> None:
+        if self.period is None or self.scene.time + 1e-9 < self._next:
+            return
+        self._next = self.scene.time + self.period
+        T_obj = self.scene.object_pose()
+        self.frames.append(
+            {
+                "t": self.scene.time,
+                "phase": phase,
+                "links": self.scene.link_poses_world(),
+                "object": T_obj,
+                "object_height": lowest_point(self.asset, T_obj),
+                "fingers_touching": int(self.scene.fingers_touching_object().sum()),
+                "tips": self.scene.fingertips_world(),
+            }
+        )
+
+
+def _drive(
+    scene: Scene,
+    duration: float,
+    settings: ProtocolSettings,
+    pose_at: Callable[[float], np.ndarray],
+    joints_at: Callable[[float], np.ndarray],
+    trace: Trace,
+    phase: str,
+) -> None:
+    """Command wrist and joints along a path parametrised by s ∈ [0, 1] over ``duration`` seconds."""
+    ticks = max(1, round(duration / settings.control_dt))
+    for k in range(1, ticks + 1):
+        s = k / ticks
+        scene.command(pose_at(s), joints_at(s))
+        scene.step(settings.control_dt)
+        trace.maybe_record(phase)
+
+
+def execute(
+    scene: Scene, gripper: Gripper, asset: ObjectAsset, plan: GraspPlan, settings: ProtocolSettings, trace: Trace
+) -> ExecutionOutcome:
+    T_grasp = plan.T_palm_world
+    T_pre = T_grasp.copy()
+    T_pre[:3, 3] -= plan.approach_world * settings.pregrasp_distance
+    q_open = gripper.joint_targets(gripper.pregrasp_actuators(plan.actuators))
+    q_close = gripper.joint_targets(gripper.closing_targets(plan.actuators))
+    T_lifted = T_grasp.copy()
+    T_lifted[2, 3] += settings.lift_height
+    start_steps = scene.steps
+
+    scene.set_gripper(T_pre, q_open)
+    T_obj0 = scene.object_pose()
+    trace.maybe_record("pregrasp")
+    _drive(scene, settings.approach_s, settings, lambda s: interpolate_pose(T_pre, T_grasp, min_jerk(s)),
+           lambda s: q_open, trace, "approach")
+    displacement = float(np.linalg.norm(scene.object_pose()[:3, 3] - T_obj0[:3, 3]))
+    _drive(scene, settings.close_s, settings, lambda s: T_grasp,
+           lambda s: q_open + min_jerk(s) * (q_close - q_open), trace, "close")
+    _drive(scene, max(settings.squeeze_s, settings.control_dt), settings, lambda s: T_grasp, lambda s: q_close,
+           trace, "squeeze")
+    touching_after_close = int(scene.fingers_touching_object().sum())
+    achieved = scene.fingertips_world()
+    unstable = scene.is_unstable()
+    if not unstable:
+        _drive(scene, settings.lift_s, settings, lambda s: interpolate_pose(T_grasp, T_lifted, min_jerk(s)),
+               lambda s: q_close, trace, "lift")
+        _drive(scene, max(settings.hold_s, settings.control_dt), settings, lambda s: T_lifted, lambda s: q_close,
+               trace, "hold")
+        unstable = scene.is_unstable()
+    return ExecutionOutcome(
+        object_displacement_on_approach_m=displacement,
+        fingers_in_contact_after_close=touching_after_close,
+        fingers_in_contact_at_end=int(scene.fingers_touching_object().sum()),
+        object_lift_m=lowest_point(asset, scene.object_pose()),
+        unstable=unstable,
+        achieved_tips_world=achieved,
+        sim_steps=scene.steps - start_steps,
+    )
+
+
+def judge(outcome: ExecutionOutcome, gripper: Gripper, settings: ProtocolSettings) -> str | None:
+    """None for success, else one reason from the closed set."""
+    need = min(settings.min_fingers, gripper.n_fingers)
+    if outcome.unstable:
+        return FailureReason.SIM_UNSTABLE
+    if outcome.object_displacement_on_approach_m > settings.approach_displacement_limit:
+        return FailureReason.COLLISION_ON_APPROACH
+    if outcome.fingers_in_contact_after_close < need:
+        return FailureReason.NO_CONTACT
+    if outcome.object_lift_m < settings.success_height or outcome.fingers_in_contact_at_end < need:
+        return FailureReason.SLIPPED
+    return None
+
+
+def plan_grasp(
+    sets: list[ContactSet], gripper: Gripper, ik: IKSolver, cloud: ObjectCloud, attempts: int
+) -> tuple[ContactSet, GraspPlan]:
+    """The first reachable plan among the best-ranked sets; else the plan with the smallest residual."""
+    tried = []
+    for contact_set in sets[:attempts]:
+        plan = ik.solve(gripper, contact_set, cloud)
+        if plan.reachable:
+            return contact_set, plan
+        tried.append((float(plan.residual_per_finger.max()), contact_set, plan))
+    _, contact_set, plan = min(tried, key=lambda t: t[0])
+    return contact_set, plan
+
+
+def run_trial(
+    spec: TrialSpec,
+    scene: Scene,
+    gripper: Gripper,
+    asset: ObjectAsset,
+    generator: ContactGenerator,
+    ik: IKSolver,
+    settings: ProtocolSettings,
+    record: bool,
+) -> dict[str, Any]:
+    """Run one trial; returns the judged result fields plus what the recorder needs."""
+    timings: dict[str, float] = {}
+    scene_rng = np.random.default_rng(spec.seed)
+    plugin_rng = np.random.default_rng(derive_seed(spec.seed, spec.gripper, spec.generator, spec.ik_solver))
+    trace = Trace(scene, asset, settings.record_dt if record else None)
+    out: dict[str, Any] = {"timings_s": timings, "trace": trace, "sets": [], "cloud": None, "plan": None}
+
+    with _timed(timings, "settle"):
+        scene.load_object(asset)
+        scene.place_object(random_object_pose(asset, settings, scene_rng))
+        settle(scene, settings)
+    with _timed(timings, "observe"):
+        cloud = observe(scene, settings, scene_rng)
+    out["cloud"] = cloud
+    if len(cloud.points) == 0:
+        return {**out, "failure": FailureReason.GENERATOR_EMPTY, "detail": "object not visible to the camera"}
+    with _timed(timings, "propose"):
+        sets = generator.propose(cloud, gripper, plugin_rng)
+    out["sets"] = sets
+    if not sets:
+        return {**out, "failure": FailureReason.GENERATOR_EMPTY}
+    with _timed(timings, "ik"):
+        contact_set, plan = plan_grasp(sets, gripper, ik, cloud, settings.ik_attempts)
+    out.update(executed=contact_set, plan=plan, gqs=contact_set.gqs)
+    out["ik_residual_mm"] = float(plan.residual_per_finger.mean() * 1000)
+    if not plan.reachable:
+        return {**out, "failure": FailureReason.IK_UNREACHABLE}
+    with _timed(timings, "execute"):
+        outcome = execute(scene, gripper, asset, plan, settings, trace)
+    out["outcome"] = outcome
+    out["ik_error_mm"] = float(np.linalg.norm(outcome.achieved_tips_world - plan.targets_world, axis=1).mean() * 1000)
+    return {**out, "failure": judge(outcome, gripper, settings)}

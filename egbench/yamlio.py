@@ -1,0 +1,92 @@
+"""YAML loading that remembers where every key sits, so validation errors name file, line and field."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from egbench.errors import ConfigError
+
+Positions = dict[tuple[Any, ...], int]  # key path -> 1-based line
+
+
+class _PositionLoader(yaml.SafeLoader):
+    pass
+
+
+# Timestamps would turn "2026-12-12" into a date object; configs want plain strings.
+_PositionLoader.yaml_implicit_resolvers = {
+    key: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:timestamp"]
+    for key, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+
+
+def _walk(node: yaml.Node, path: tuple[Any, ...], positions: Positions) -> None:
+    positions[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key = key_node.value
+            positions[(*path, key)] = key_node.start_mark.line + 1
+            _walk(value_node, (*path, key), positions)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _walk(item, (*path, i), positions)
+
+
+def load_yaml(path: Path) -> tuple[Any, Positions]:
+    """Parse a YAML file; a syntax error becomes a ConfigError naming the line."""
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from exc
+    return load_yaml_text(text, str(path))
+
+
+def load_yaml_text(text: str, source: str) -> tuple[Any, Positions]:
+    try:
+        node = yaml.compose(text, Loader=_PositionLoader)
+        data = yaml.load(text, Loader=_PositionLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+        raise ConfigError(f"{where}: malformed YAML: {exc.problem or exc.context}") from exc
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{source}: malformed YAML: {exc}") from exc
+    positions: Positions = {}
+    if node is not None:
+        _walk(node, (), positions)
+    return data, positions
+
+
+def line_of(positions: Positions, loc: tuple[Any, ...]) -> int | None:
+    """The line of the deepest known ancestor of ``loc``."""
+    for n in range(len(loc), -1, -1):
+        line = positions.get(tuple(loc[:n]))
+        if line is not None:
+            return line
+    return None
+
+
+def format_validation_error(exc: ValidationError, source: str, positions: Positions, prefix=()) -> str:
+    """All errors of a pydantic ValidationError, one line each: ``file:LINE field.path: message``."""
+    lines = []
+    for err in exc.errors():
+        loc = (*prefix, *err["loc"])
+        line = line_of(positions, loc)
+        where = f"{source}:{line}" if line else source
+        field = ".".join(str(p) for p in loc) or "(top level)"
+        lines.append(f"{where} {field}: {err['msg']}")
+    return "\n".join(lines)
+
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def validate_model(model: type[M], data: Any, source: str, positions: Positions) -> M:
+    try:
+        return model.model_validate(data if data is not None else {})
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, source, positions)) from exc

@@ -1,0 +1,6 @@
+"""Built-in gripper folders, shipped as package data and registered under ``egbench.grippers``."""
+
+from importlib.resources import files
+
+barrett_bh8_280 = files(__name__) / "barrett_bh8_280"
+parallel_jaw = files(__name__) / "parallel_jaw"

@@ -1,0 +1,1 @@
+"""Model-based IK: workspace lookup by distance signature, Kabsch alignment, least-squares refinement."""

@@ -1,0 +1,1 @@
+"""MuJoCo simulator plugin for egbench."""

@@ -1,0 +1,283 @@
+"""MuJoCo backend: compiles the gripper folder's URDF with MjSpec and adds table, camera, object and drives."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from egbench.errors import SimulatorUnavailableError
+from egbench.geometry import invert, make_transform, matrix_from_wxyz, quat_wxyz
+from egbench.gripper import Gripper
+from egbench.types import ObjectAsset
+from egbench_mujoco.gl import RENDER_FIX, choose_gl_backend
+
+_GRIPPER_GROUP = 2  # collision bit of gripper geoms: they touch object and table, never each other
+_WORLD_GROUP = 1
+
+
+class MujocoConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    timestep: float = Field(0.002, gt=0, le=0.01)
+    impratio: float = Field(10.0, ge=1, description="friction-to-normal impedance ratio (less slip)")
+    cone: str = Field("elliptic", pattern="^(elliptic|pyramidal)$")
+    noslip_iterations: int = Field(0, ge=0)
+    weld_solref: float = Field(0.004, gt=0, description="time constant of the wrist weld (s)")
+    joint_damping: float = Field(0.05, ge=0)
+
+
+class MujocoSimulator:
+    Config = MujocoConfig
+
+    def __init__(self, config: MujocoConfig | None = None):
+        self.config = config or MujocoConfig()
+
+    def make_scene(self, gripper: Gripper, camera: dict[str, Any]) -> MujocoScene:
+        return MujocoScene(gripper, camera, self.config)
+
+
+class MujocoScene:
+    def __init__(self, gripper: Gripper, camera: dict[str, Any], config: MujocoConfig):
+        choose_gl_backend()
+        import mujoco
+
+        self._mj = mujoco
+        self.gripper = gripper
+        self.camera = camera
+        self.config = config
+        self._renderer = None
+        self._asset: ObjectAsset | None = None
+        self._T_root_palm = invert(gripper.T_palm_root)
+        self._build(None)
+
+    # --- model -------------------------------------------------------------------------------------------
+    def _build(self, asset: ObjectAsset | None) -> None:
+        mj = self._mj
+        g, cfg = self.gripper, self.config
+        spec = mj.MjSpec.from_file(str(g.description_path))
+        spec.compiler.fusestatic = False
+        spec.compiler.discardvisual = True
+        spec.compiler.balanceinertia = True
+        spec.option.timestep = cfg.timestep
+        spec.option.impratio = cfg.impratio
+        spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC if cfg.cone == "elliptic" else mj.mjtCone.mjCONE_PYRAMIDAL
+        spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
+        spec.option.noslip_iterations = cfg.noslip_iterations
+
+        for geom in spec.geoms:
+            geom.friction = [g.spec.friction, 0.005, 0.0001]
+            geom.condim = 4
+            geom.contype, geom.conaffinity = _GRIPPER_GROUP, _WORLD_GROUP
+        for body in spec.bodies:
+            if body.name != "world":
+                body.gravcomp = 1.0  # the wrist is position-controlled; gravity would only sag the fingers
+        for joint in spec.joints:
+            joint.damping = [cfg.joint_damping, 0.0, 0.0]
+            joint.armature = 1e-3
+        root = spec.body(g.root_link)
+        root.add_freejoint()
+        for joint_name, (kp, force) in zip(g.driven_joints, g.drive_limits(), strict=True):
+            act = spec.add_actuator(name=f"drive_{joint_name}", target=joint_name, trntype=mj.mjtTrn.mjTRN_JOINT)
+            act.set_to_position(kp=kp, kv=0.1 * np.sqrt(kp))
+            act.forcelimited = mj.mjtLimited.mjLIMITED_TRUE
+            act.forcerange = [-force, force]
+
+        world = spec.worldbody
+        target = world.add_body(name="wrist_target", mocap=True, pos=[0, 0, 1.0])
+        weld = spec.add_equality(type=mj.mjtEq.mjEQ_WELD, objtype=mj.mjtObj.mjOBJ_BODY)
+        weld.name1, weld.name2 = "wrist_target", g.root_link
+        weld.data[:11] = [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1]
+        weld.solref = [cfg.weld_solref, 1.0]
+
+        table = world.add_geom(name="table", type=mj.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01])
+        table.friction = [0.8, 0.005, 0.0001]
+        table.contype, table.conaffinity = _WORLD_GROUP, _WORLD_GROUP | _GRIPPER_GROUP
+        world.add_light(pos=[0.5, 0, 2.0], dir=[0, 0, -1], castshadow=False)
+        eye, look = np.array(self.camera["eye"], float), np.array(self.camera["target"], float)
+        forward = (look - eye) / np.linalg.norm(look - eye)
+        right = np.cross(forward, [0.0, 0.0, 1.0])
+        right /= np.linalg.norm(right)
+        up = np.cross(right, forward)
+        R_cam_world = np.stack([right, up, -forward], axis=1)  # MuJoCo cameras look along -z
+        world.add_camera(name="observer", pos=eye, quat=quat_wxyz(R_cam_world), fovy=self.camera["fovy_deg"])
+        self._R_cam_world, self._eye = R_cam_world, eye
+
+        if asset is not None:
+            spec.add_mesh(name="object_mesh", uservert=asset.vertices.ravel(), userface=asset.faces.ravel())
+            body = world.add_body(name="object", pos=[0.5, 0, 0.2])
+            body.add_freejoint()
+            geom = body.add_geom(name="object_geom", type=mj.mjtGeom.mjGEOM_MESH, meshname="object_mesh")
+            geom.mass = asset.mass
+            geom.friction = [asset.friction, 0.005, 0.0001]
+            geom.condim = 4
+            geom.contype, geom.conaffinity = _WORLD_GROUP, _WORLD_GROUP | _GRIPPER_GROUP
+
+        self.model = spec.compile()
+        self.data = mj.MjData(self.model)
+        m = self.model
+        self._root_qpos = m.jnt_qposadr[m.body_jntadr[m.body(g.root_link).id]]
+        self._root_dof = m.jnt_dofadr[m.body_jntadr[m.body(g.root_link).id]]
+        self._mocap = m.body_mocapid[m.body("wrist_target").id]
+        self._drive_qpos = np.array([m.jnt_qposadr[m.joint(j).id] for j in g.driven_joints])
+        self._drive_dof = np.array([m.jnt_dofadr[m.joint(j).id] for j in g.driven_joints])
+        self._finger_of_body = {}
+        for i, links in enumerate(g.finger_links()):
+            for link in links:
+                self._finger_of_body[m.body(link).id] = i
+        self._tip_bodies = np.array([m.body(f.link).id for f in g.spec.fingers])
+        self._tip_offsets = np.array([f.tip for f in g.spec.fingers])
+        self._gripper_bodies = {
+            mj.mj_id2name(m, mj.mjtObj.mjOBJ_BODY, b): b
+            for b in range(1, m.nbody)
+            if mj.mj_id2name(m, mj.mjtObj.mjOBJ_BODY, b) in set(g.links)
+        }
+        if asset is not None:
+            self._obj_body = m.body("object").id
+            self._obj_qpos = m.jnt_qposadr[m.body_jntadr[self._obj_body]]
+            self._obj_dof = m.jnt_dofadr[m.body_jntadr[self._obj_body]]
+            self._obj_geom = m.geom("object_geom").id
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self._park()
+
+    def _park(self) -> None:
+        """Gripper high above the table, open, out of the camera's way."""
+        T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
+        self.set_gripper(T_park, self.gripper.joint_targets(self.gripper.open_actuators))
+        self._mj.mj_forward(self.model, self.data)
+
+    # --- scene interface ---------------------------------------------------------------------------------
+    def load_object(self, asset: ObjectAsset) -> None:
+        if asset is not self._asset:
+            self._asset = asset
+            self._build(asset)
+        else:
+            self._mj.mj_resetData(self.model, self.data)
+            self._park()
+
+    def place_object(self, T_object_world: np.ndarray) -> None:
+        self._park()
+        q = self.data.qpos
+        q[self._obj_qpos : self._obj_qpos + 3] = T_object_world[:3, 3]
+        q[self._obj_qpos + 3 : self._obj_qpos + 7] = quat_wxyz(T_object_world[:3, :3])
+        self.data.qvel[self._obj_dof : self._obj_dof + 6] = 0
+        self._mj.mj_forward(self.model, self.data)
+
+    def set_gripper(self, T_palm_world: np.ndarray, joint_targets: np.ndarray) -> None:
+        T_root = T_palm_world @ self._T_root_palm
+        d = self.data
+        d.qpos[self._root_qpos : self._root_qpos + 3] = T_root[:3, 3]
+        d.qpos[self._root_qpos + 3 : self._root_qpos + 7] = quat_wxyz(T_root[:3, :3])
+        d.qvel[self._root_dof : self._root_dof + 6] = 0
+        d.qpos[self._drive_qpos] = joint_targets
+        d.qvel[self._drive_dof] = 0
+        self.command(T_palm_world, joint_targets)
+        self._mj.mj_forward(self.model, d)
+
+    def command(self, T_palm_world: np.ndarray, joint_targets: np.ndarray) -> None:
+        T_root = T_palm_world @ self._T_root_palm
+        self.data.mocap_pos[self._mocap] = T_root[:3, 3]
+        self.data.mocap_quat[self._mocap] = quat_wxyz(T_root[:3, :3])
+        self.data.ctrl[:] = joint_targets
+
+    def step(self, seconds: float) -> None:
+        n = max(1, round(seconds / self.model.opt.timestep))
+        self._mj.mj_step(self.model, self.data, nstep=n)
+
+    def object_pose(self) -> np.ndarray:
+        b = self._obj_body
+        return make_transform(self.data.xmat[b].reshape(3, 3).copy(), self.data.xpos[b].copy())
+
+    def object_speed(self) -> float:
+        return float(np.linalg.norm(self.data.qvel[self._obj_dof : self._obj_dof + 3]))
+
+    def _ensure_renderer(self):
+        if self._renderer is None:
+            try:
+                self._renderer = self._mj.Renderer(
+                    self.model, height=self.camera["height"], width=self.camera["width"]
+                )
+            except Exception as exc:
+                raise SimulatorUnavailableError(f"mujoco: cannot render off-screen ({exc}); {RENDER_FIX}") from exc
+        return self._renderer
+
+    def observe_points(self) -> tuple[np.ndarray, np.ndarray]:
+        r = self._ensure_renderer()
+        r.enable_depth_rendering()
+        r.update_scene(self.data, camera="observer")
+        depth = r.render().copy()
+        r.disable_depth_rendering()
+        r.enable_segmentation_rendering()
+        r.update_scene(self.data, camera="observer")
+        seg = r.render()
+        r.disable_segmentation_rendering()
+        mask = (seg[..., 0] == self._obj_geom) & (seg[..., 1] == int(self._mj.mjtObj.mjOBJ_GEOM))
+        v, u = np.nonzero(mask)
+        z = depth[v, u]
+        h, w = depth.shape
+        f = 0.5 * h / np.tan(np.deg2rad(self.camera["fovy_deg"]) / 2)
+        p_cam = np.stack([(u + 0.5 - w / 2) / f * z, -(v + 0.5 - h / 2) / f * z, -z], axis=1)
+        return p_cam @ self._R_cam_world.T + self._eye, self._eye.copy()
+
+    def fingertips_world(self) -> np.ndarray:
+        xmat = self.data.xmat[self._tip_bodies].reshape(-1, 3, 3)
+        return np.einsum("nij,nj->ni", xmat, self._tip_offsets) + self.data.xpos[self._tip_bodies]
+
+    def fingers_touching_object(self) -> np.ndarray:
+        touching = np.zeros(self.gripper.n_fingers, bool)
+        d, m = self.data, self.model
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = c.geom1, c.geom2
+            if self._obj_geom not in (g1, g2):
+                continue
+            other = m.geom_bodyid[g2 if g1 == self._obj_geom else g1]
+            finger = self._finger_of_body.get(other)
+            if finger is not None:
+                touching[finger] = True
+        return touching
+
+    def link_poses_world(self) -> dict[str, np.ndarray]:
+        d = self.data
+        return {
+            name: make_transform(matrix_from_wxyz(d.xquat[b]), d.xpos[b].copy())
+            for name, b in self._gripper_bodies.items()
+        }
+
+    def is_unstable(self) -> bool:
+        d = self.data
+        return bool(
+            not np.all(np.isfinite(d.qpos))
+            or d.warning[self._mj.mjtWarning.mjWARN_BADQACC].number > 0
+            or np.abs(d.qvel).max(initial=0.0) > 1e3
+        )
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def steps(self) -> int:
+        return round(self.data.time / self.model.opt.timestep)
+
+    def info(self) -> dict[str, Any]:
+        return {
+            "backend": "mujoco",
+            "version": self._mj.__version__,
+            "timestep": self.model.opt.timestep,
+            "solver": "newton",
+            "integrator": "implicitfast",
+            "cone": self.config.cone,
+            "impratio": self.config.impratio,
+            "noslip_iterations": self.config.noslip_iterations,
+            "gripper_friction": self.gripper.spec.friction,
+            "object_friction": self._asset.friction if self._asset else None,
+            "gl": __import__("os").environ.get("MUJOCO_GL"),
+        }
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,1 @@
+"""Random contact generator: the baseline every learned generator must beat."""
