@@ -353,7 +353,9 @@ class Gripper:
                 chain.append(link)
                 link = self.parent_joint[link].parent
             chains.append(chain)
-        shared = {link for i, c in enumerate(chains) for link in c if any(link in o for o in chains[:i] + chains[i + 1 :])}
+        shared = {
+            link for i, c in enumerate(chains) for link in c if any(link in o for o in chains[:i] + chains[i + 1 :])
+        }
         return [[link for link in c if link not in shared] for c in chains]
 
     def workspace(self, rows: int = 4096, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -365,9 +367,7 @@ class Gripper:
         from scipy.stats import qmc
 
         if self.spec.closed_loops:
-            raise ConfigError(
-                f"{self.name}: has closed loops; its workspace must be computed by a simulator backend"
-            )
+            raise ConfigError(f"{self.name}: has closed loops; its workspace must be computed by a simulator backend")
         lo, hi = self.actuator_ranges.T
         sample = qmc.Sobol(d=self.n_actuators, scramble=True, seed=seed).random(rows)
         actuators = lo + sample * (hi - lo)

@@ -45,8 +45,13 @@ def write_recording(
         entity = f"world/gripper/{link}/{kind}_{i}"
         centre, rotation = T[:3, 3], rr.Quaternion(xyzw=_xyzw(T[:3, :3]))
         if kind == "box":
-            shape = rr.Boxes3D(centers=[centre], half_sizes=[np.array(size) / 2], quaternions=[rotation],
-                               fill_mode="solid", colors=[[90, 110, 140]])
+            shape = rr.Boxes3D(
+                centers=[centre],
+                half_sizes=[np.array(size) / 2],
+                quaternions=[rotation],
+                fill_mode="solid",
+                colors=[[90, 110, 140]],
+            )
         elif kind == "sphere":
             shape = rr.Ellipsoids3D(centers=[centre], half_sizes=[[size[0]] * 3], fill_mode="solid")
         elif kind == "cylinder":
@@ -67,8 +72,11 @@ def write_recording(
         top = sets[:5]
         rec.log(
             "world/contacts/proposed",
-            rr.LineStrips3D([np.vstack([s.points, s.points[:1]]) for s in top], radii=0.0008,
-                            labels=[f"#{i} gqs {s.gqs:.2f}" for i, s in enumerate(top)]),
+            rr.LineStrips3D(
+                [np.vstack([s.points, s.points[:1]]) for s in top],
+                radii=0.0008,
+                labels=[f"#{i} gqs {s.gqs:.2f}" for i, s in enumerate(top)],
+            ),
         )
     executed = result.get("executed")
     if executed is not None:
@@ -76,8 +84,9 @@ def write_recording(
     plan = result.get("plan")
     if plan is not None:
         rec.log("world/fingertips/targets", rr.Points3D(plan.targets_world, radii=0.003, colors=[[250, 200, 0]]))
-        rec.log("world/fingertips/predicted",
-                rr.Points3D(plan.predicted_tips_world, radii=0.002, colors=[[250, 120, 0]]))
+        rec.log(
+            "world/fingertips/predicted", rr.Points3D(plan.predicted_tips_world, radii=0.002, colors=[[250, 120, 0]])
+        )
 
     for frame in result["trace"].frames:
         rec.set_time("sim_time", duration=frame["t"])
@@ -89,8 +98,11 @@ def write_recording(
         rec.log("metrics/object_height", rr.Scalars(frame["object_height"]))
         rec.log("metrics/fingers_touching", rr.Scalars(float(frame["fingers_touching"])))
         rec.log("phase", rr.TextLog(frame["phase"]))
-    rec.log("outcome", rr.TextLog(f"{'success' if failure is None else failure}", level="INFO" if failure is None
-                                  else "WARN"), static=True)
+    rec.log(
+        "outcome",
+        rr.TextLog(f"{'success' if failure is None else failure}", level="INFO" if failure is None else "WARN"),
+        static=True,
+    )
     rec.flush()
     rec.disconnect()
     return path

@@ -123,9 +123,7 @@ class Registry:
         known = sorted(eps)
         hint = difflib.get_close_matches(name, known, n=1)
         did_you_mean = f" Did you mean {hint[0]!r}?" if hint else ""
-        installed = (
-            f" Is {_KNOWN_DISTRIBUTIONS[name]} installed?" if name in _KNOWN_DISTRIBUTIONS else ""
-        )
+        installed = f" Is {_KNOWN_DISTRIBUTIONS[name]} installed?" if name in _KNOWN_DISTRIBUTIONS else ""
         disabled = " (disabled by EGBENCH_DISABLE_PLUGINS)" if name in self._disabled else ""
         raise UnknownPluginError(
             f"unknown {kind[:-1].replace('_', ' ')} {name!r}{disabled}; known: "
@@ -154,6 +152,5 @@ def _validate(kind: str, name: str, info: PluginInfo, obj: Any) -> None:
     missing = [m for m in _REQUIRED_METHODS[kind] if not callable(getattr(obj, m, None))]
     if missing:
         raise PluginLoadError(
-            f"{kind} plugin {name!r} from {info.distribution} {info.version} ({info.value}) lacks "
-            f"{', '.join(missing)}"
+            f"{kind} plugin {name!r} from {info.distribution} {info.version} ({info.value}) lacks {', '.join(missing)}"
         )

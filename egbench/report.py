@@ -79,7 +79,17 @@ def to_markdown(summaries: list[GroupSummary]) -> str:
     for s in summaries:
         failures = ", ".join(f"{k} {v}" for k, v in sorted(s.failures.items())) or "-"
         lines.append(
-            "| " + " | ".join([*s.key, str(s.trials), f"{100 * s.success_rate:.1f}%", f"{s.mean_gqs:.3f}",
-                               f"{s.mean_ik_error_mm:.1f}", failures]) + " |"
+            "| "
+            + " | ".join(
+                [
+                    *s.key,
+                    str(s.trials),
+                    f"{100 * s.success_rate:.1f}%",
+                    f"{s.mean_gqs:.3f}",
+                    f"{s.mean_ik_error_mm:.1f}",
+                    failures,
+                ]
+            )
+            + " |"
         )
     return "\n".join(lines)

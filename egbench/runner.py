@@ -74,8 +74,14 @@ class WorkerContext:
             )
             asset = self._cached(("asset", id(object_set), spec.object_name), lambda: object_set.load(spec.object_name))
             simulator = self._plugin("simulators", spec.simulator, options["simulator"])
-            scene_key = ("scene", spec.simulator, json.dumps(options["simulator"], sort_keys=True), gripper.name,
-                         gripper.content_hash, json.dumps(spec.protocol["camera"], sort_keys=True))
+            scene_key = (
+                "scene",
+                spec.simulator,
+                json.dumps(options["simulator"], sort_keys=True),
+                gripper.name,
+                gripper.content_hash,
+                json.dumps(spec.protocol["camera"], sort_keys=True),
+            )
             scene = self._cached(scene_key, lambda: simulator.make_scene(gripper, spec.protocol["camera"]))
             generator = self._plugin("contact_generators", spec.generator, options["generator"])
             ik = self._plugin("ik_solvers", spec.ik_solver, options["ik_solver"])
@@ -93,8 +99,14 @@ class WorkerContext:
         if record and out_dir is not None and gripper is not None and asset is not None and "trace" in result:
             from egbench.recorder import write_recording
 
-            path = write_recording(out_dir / RECORDINGS / f"{spec.trial_id}.rrd", spec, gripper, asset, result,
-                                   None if failure is None else str(failure))
+            path = write_recording(
+                out_dir / RECORDINGS / f"{spec.trial_id}.rrd",
+                spec,
+                gripper,
+                asset,
+                result,
+                None if failure is None else str(failure),
+            )
             recording = str(path.relative_to(out_dir))
         outcome = result.get("outcome")
         details = {k: result[k] for k in ("error", "traceback", "detail", "ik_residual_mm") if k in result}
@@ -179,8 +191,9 @@ def run_suite(
     done = store.finished_ids()
     todo = [s for s in specs if s.trial_id not in done]
     # Trials that share a scene run together so each process builds it once.
-    todo.sort(key=lambda s: (s.simulator, s.gripper, s.object_set, s.object_name, s.generator, s.ik_solver,
-                             s.trial_index))
+    todo.sort(
+        key=lambda s: (s.simulator, s.gripper, s.object_set, s.object_name, s.generator, s.ik_solver, s.trial_index)
+    )
     if limit is not None:
         todo = todo[:limit]
     summary = RunSummary(total=len(specs), skipped=len(specs) - len(todo), ran=0, succeeded=0)

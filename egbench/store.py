@@ -47,9 +47,28 @@ CREATE TABLE IF NOT EXISTS trials (
 );
 """
 
-COLUMNS = ("trial_id", "suite", "simulator", "gripper", "arm", "generator", "ik_solver", "object_set",
-           "object_name", "trial_index", "seed", "success", "failure", "gqs", "ik_error_mm", "recording",
-           "spec_json", "payload_json", "result_version", "finished_at")
+COLUMNS = (
+    "trial_id",
+    "suite",
+    "simulator",
+    "gripper",
+    "arm",
+    "generator",
+    "ik_solver",
+    "object_set",
+    "object_name",
+    "trial_index",
+    "seed",
+    "success",
+    "failure",
+    "gqs",
+    "ik_error_mm",
+    "recording",
+    "spec_json",
+    "payload_json",
+    "result_version",
+    "finished_at",
+)
 
 
 class ResultStore:
@@ -69,9 +88,7 @@ class ResultStore:
             if row is None:
                 self._db.execute("INSERT INTO schema_version VALUES (?)", (SCHEMA_VERSION,))
             elif row[0] != SCHEMA_VERSION:
-                raise StoreError(
-                    f"{self.path}: results schema version {row[0]}, this egbench reads {SCHEMA_VERSION}"
-                )
+                raise StoreError(f"{self.path}: results schema version {row[0]}, this egbench reads {SCHEMA_VERSION}")
 
     def set_meta(self, values: dict[str, Any]) -> None:
         with self._db:
@@ -89,10 +106,26 @@ class ResultStore:
     def add(self, result: TrialResult) -> None:
         spec = result.spec
         row = (
-            result.trial_id, spec.suite, spec.simulator, spec.gripper, spec.arm, spec.generator, spec.ik_solver,
-            spec.object_set, spec.object_name, spec.trial_index, spec.seed, int(result.success), result.failure,
-            result.gqs, result.ik_error_mm, result.recording, spec.canonical_json(), result.payload_json(),
-            RESULT_VERSION, datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            result.trial_id,
+            spec.suite,
+            spec.simulator,
+            spec.gripper,
+            spec.arm,
+            spec.generator,
+            spec.ik_solver,
+            spec.object_set,
+            spec.object_name,
+            spec.trial_index,
+            spec.seed,
+            int(result.success),
+            result.failure,
+            result.gqs,
+            result.ik_error_mm,
+            result.recording,
+            spec.canonical_json(),
+            result.payload_json(),
+            RESULT_VERSION,
+            datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         )
         with self._db:  # one transaction per trial: a crash loses at most the trial in flight
             self._db.execute(

@@ -138,8 +138,12 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
 
     suite = loaded.suite
     errors = []
-    for field, kind in (("simulators", "simulators"), ("generators", "contact_generators"),
-                        ("ik_solvers", "ik_solvers"), ("object_sets", "object_sets")):
+    for field, kind in (
+        ("simulators", "simulators"),
+        ("generators", "contact_generators"),
+        ("ik_solvers", "ik_solvers"),
+        ("object_sets", "object_sets"),
+    ):
         for i, ref in enumerate(getattr(suite, field)):
             try:
                 registry.check_name(kind, ref.name)
@@ -157,13 +161,14 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
     try:
         protocol = resolve_protocol(suite.protocol, suite.overrides).model_dump(mode="json")
     except ValidationError as exc:
-        raise ConfigError(
-            format_validation_error(exc, loaded.source, loaded.positions, prefix=("overrides",))
-        ) from exc
+        raise ConfigError(format_validation_error(exc, loaded.source, loaded.positions, prefix=("overrides",))) from exc
 
     options: dict[str, dict[str, Any]] = {}
-    for field, kind in (("simulators", "simulators"), ("generators", "contact_generators"),
-                        ("ik_solvers", "ik_solvers")):
+    for field, kind in (
+        ("simulators", "simulators"),
+        ("generators", "contact_generators"),
+        ("ik_solvers", "ik_solvers"),
+    ):
         for i, ref in enumerate(getattr(suite, field)):
             options[f"{kind}:{ref.name}"] = _check_options(loaded, registry, kind, field, i, ref)
 

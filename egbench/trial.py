@@ -134,21 +134,56 @@ def execute(
     scene.set_gripper(T_pre, q_open)
     T_obj0 = scene.object_pose()
     trace.maybe_record("pregrasp")
-    _drive(scene, settings.approach_s, settings, lambda s: interpolate_pose(T_pre, T_grasp, min_jerk(s)),
-           lambda s: q_open, trace, "approach")
+    _drive(
+        scene,
+        settings.approach_s,
+        settings,
+        lambda s: interpolate_pose(T_pre, T_grasp, min_jerk(s)),
+        lambda s: q_open,
+        trace,
+        "approach",
+    )
     displacement = float(np.linalg.norm(scene.object_pose()[:3, 3] - T_obj0[:3, 3]))
-    _drive(scene, settings.close_s, settings, lambda s: T_grasp,
-           lambda s: q_open + min_jerk(s) * (q_close - q_open), trace, "close")
-    _drive(scene, max(settings.squeeze_s, settings.control_dt), settings, lambda s: T_grasp, lambda s: q_close,
-           trace, "squeeze")
+    _drive(
+        scene,
+        settings.close_s,
+        settings,
+        lambda s: T_grasp,
+        lambda s: q_open + min_jerk(s) * (q_close - q_open),
+        trace,
+        "close",
+    )
+    _drive(
+        scene,
+        max(settings.squeeze_s, settings.control_dt),
+        settings,
+        lambda s: T_grasp,
+        lambda s: q_close,
+        trace,
+        "squeeze",
+    )
     touching_after_close = int(scene.fingers_touching_object().sum())
     achieved = scene.fingertips_world()
     unstable = scene.is_unstable()
     if not unstable:
-        _drive(scene, settings.lift_s, settings, lambda s: interpolate_pose(T_grasp, T_lifted, min_jerk(s)),
-               lambda s: q_close, trace, "lift")
-        _drive(scene, max(settings.hold_s, settings.control_dt), settings, lambda s: T_lifted, lambda s: q_close,
-               trace, "hold")
+        _drive(
+            scene,
+            settings.lift_s,
+            settings,
+            lambda s: interpolate_pose(T_grasp, T_lifted, min_jerk(s)),
+            lambda s: q_close,
+            trace,
+            "lift",
+        )
+        _drive(
+            scene,
+            max(settings.hold_s, settings.control_dt),
+            settings,
+            lambda s: T_lifted,
+            lambda s: q_close,
+            trace,
+            "hold",
+        )
         unstable = scene.is_unstable()
     return ExecutionOutcome(
         object_displacement_on_approach_m=displacement,

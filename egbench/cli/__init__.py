@@ -54,9 +54,14 @@ def run(
     registry = Registry.default()
     console = _console()
     progress = Progress(
-        TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-        TextColumn("success {task.fields[success]}"), TextColumn("ETA"), TimeRemainingColumn(),
-        console=console, transient=False,
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("success {task.fields[success]}"),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+        console=console,
+        transient=False,
     )
     state = {"task": None, "ok": 0, "n": 0}
 
@@ -70,8 +75,16 @@ def run(
         progress.update(state["task"], advance=1, success=f"{state['ok']}/{state['n']}")
 
     with progress:
-        summary = run_suite(loaded, out_dir, registry, workers=workers, record=record, on_result=on_result,
-                            on_start=on_start, limit=limit)
+        summary = run_suite(
+            loaded,
+            out_dir,
+            registry,
+            workers=workers,
+            record=record,
+            on_result=on_result,
+            on_start=on_start,
+            limit=limit,
+        )
     console.print(f"ran {summary.ran} new trials ({summary.succeeded} succeeded), skipped {summary.skipped}")
     store = ResultStore(out_dir, create=False)
     console.print(render_table(summarise(store.rows())))
@@ -199,8 +212,15 @@ def gripper_list() -> None:
         table.add_column(col)
     for name in registry.names("grippers"):
         g = resolve_gripper(registry, name)
-        table.add_row(name, str(g.n_fingers), str(g.n_actuators), str(len(g.movable_joints)),
-                      str(len(g.spec.closed_loops)), g.spec.source, registry.info("grippers", name).distribution)
+        table.add_row(
+            name,
+            str(g.n_fingers),
+            str(g.n_actuators),
+            str(len(g.movable_joints)),
+            str(len(g.spec.closed_loops)),
+            g.spec.source,
+            registry.info("grippers", name).distribution,
+        )
     _console().print(table)
 
 

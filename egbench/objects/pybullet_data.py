@@ -68,4 +68,3 @@ class PybulletDataObjectSet:
         # Masses in these URDFs are placeholders (0.1 kg with unit inertia); use a density instead.
         del mass
         return make_asset(name, vertices, faces, "pybullet_data")
-

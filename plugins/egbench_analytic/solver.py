@@ -129,8 +129,7 @@ class AnalyticIKSolver:
 
         x0 = np.concatenate([Rotation.from_matrix(T0[:3, :3]).as_rotvec(), T0[:3, 3], np.clip(a0, lo, hi)])
         big = np.full(6, np.inf)
-        sol = least_squares(residuals, x0, bounds=(np.r_[-big, lo], np.r_[big, hi]), max_nfev=200,
-                            x_scale="jac")
+        sol = least_squares(residuals, x0, bounds=(np.r_[-big, lo], np.r_[big, hi]), max_nfev=200, x_scale="jac")
         return unpack(sol.x)
 
     def _penalty(self, gripper: Gripper, T_palm_world: np.ndarray, cloud: ObjectCloud) -> float:

@@ -84,7 +84,7 @@ class MujocoScene:
             act.forcerange = [-force, force]
 
         world = spec.worldbody
-        target = world.add_body(name="wrist_target", mocap=True, pos=[0, 0, 1.0])
+        world.add_body(name="wrist_target", mocap=True, pos=[0, 0, 1.0])
         weld = spec.add_equality(type=mj.mjtEq.mjEQ_WELD, objtype=mj.mjtObj.mjOBJ_BODY)
         weld.name1, weld.name2 = "wrist_target", g.root_link
         weld.data[:11] = [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1]
@@ -196,9 +196,7 @@ class MujocoScene:
     def _ensure_renderer(self):
         if self._renderer is None:
             try:
-                self._renderer = self._mj.Renderer(
-                    self.model, height=self.camera["height"], width=self.camera["width"]
-                )
+                self._renderer = self._mj.Renderer(self.model, height=self.camera["height"], width=self.camera["width"])
             except Exception as exc:
                 raise SimulatorUnavailableError(f"mujoco: cannot render off-screen ({exc}); {RENDER_FIX}") from exc
         return self._renderer
