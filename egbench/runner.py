@@ -194,11 +194,11 @@ def run_suite(
     todo.sort(
         key=lambda s: (s.simulator, s.gripper, s.object_set, s.object_name, s.generator, s.ik_solver, s.trial_index)
     )
+    summary = RunSummary(total=len(specs), skipped=len(specs) - len(todo), ran=0, succeeded=0)
     if limit is not None:
         todo = todo[:limit]
-    summary = RunSummary(total=len(specs), skipped=len(specs) - len(todo), ran=0, succeeded=0)
     if on_start:
-        on_start(len(specs), summary.skipped)
+        on_start(summary.skipped + len(todo), summary.skipped)
     workers = workers or loaded.suite.workers
 
     def finished(result: TrialResult) -> None:

@@ -1,0 +1,460 @@
+"""Trial overhead: egbench's trial path against a bare MuJoCo script doing the same physics and renders.
+
+    python benchmarks/trial_overhead.py [--trials N] [--gripper NAME] [--warmup K]
+
+Three passes per trial, all in this process:
+
+1. **timed** — ``WorkerContext.run(spec, out_dir=None, record=False)``, the real code path. A handful of
+   single-call probes (scene.load_object, renderer creation, Renderer.update_scene/render, observe_points,
+   estimate_normals, farthest_point_sampling) split the phases further; they cost ~1 µs per call, a few
+   calls per trial, and never touch the per-tick loop.
+2. **capture** — the same spec again with ``mujoco`` behind a tap on that scene, logging every mj_step /
+   mj_forward call with the state and controls it was given. The capture pass is checked to reproduce the
+   timed trial (same outcome, same step count); it is never timed.
+3. **bare** — the capture replayed on the same compiled ``scene.model`` with a fresh MjData: the same
+   mj_step calls (same ``nstep`` each, same controls, state set only where egbench teleported it) and one
+   depth + one segmentation render with a ``mujoco.Renderer`` at the camera resolution. The replay is
+   bit-for-bit the trial's trajectory (checked), so contacts and solver work are the same.
+
+overhead ratio = egbench (settle + observe + execute) / bare (same steps + same two renders); goal ≤ 1.10.
+propose and ik have no bare equivalent: they are the algorithm under test and are reported on their own.
+Run on demand, never in CI.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections import defaultdict
+from collections.abc import Callable
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
+import mujoco
+import numpy as np
+from egbench_mujoco.simulator import MujocoScene
+
+import egbench.trial as egtrial
+from egbench.geometry import interpolate_pose, min_jerk
+from egbench.protocol import ProtocolSettings
+from egbench.registry import Registry
+from egbench.runner import WorkerContext
+from egbench.suite import expand, load_suite
+from egbench.types import TrialResult, TrialSpec
+
+ROOT = Path(__file__).resolve().parents[1]
+SUITE = ROOT / "suites" / "quickstart.yaml"
+PHASES = ("settle", "observe", "propose", "ik", "execute")
+SIM_PHASES = ("settle", "observe", "execute")
+GOAL = 1.10
+INTEGRATION = mujoco.mjtState.mjSTATE_INTEGRATION
+PHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+# --- pass 1: probes on single calls of the real path --------------------------------------------------------
+class Probes:
+    """Seconds spent in a few once-per-trial calls, patched in for the timed pass only."""
+
+    def __init__(self) -> None:
+        self.s: dict[str, float] = defaultdict(float)
+        self.count: dict[str, int] = defaultdict(int)
+        self.rebuilt = False
+        self.points_seen = 0
+
+    def wrap(self, name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                self.s[name] += time.perf_counter() - t0
+                self.count[name] += 1
+
+        return wrapper
+
+    @contextmanager
+    def installed(self):
+        orig_load, orig_ensure, orig_observe = (
+            MujocoScene.load_object,
+            MujocoScene._ensure_renderer,
+            MujocoScene.observe_points,
+        )
+        orig_update, orig_render = mujoco.Renderer.update_scene, mujoco.Renderer.render
+        orig_normals, orig_fps = egtrial.estimate_normals, egtrial.farthest_point_sampling
+        probes = self
+
+        def load_object(scene, asset):
+            probes.rebuilt = asset is not scene._asset
+            return probes.wrap("load_object", orig_load)(scene, asset)
+
+        def ensure_renderer(scene):
+            if scene._renderer is None:
+                return probes.wrap("renderer_create", orig_ensure)(scene)
+            return orig_ensure(scene)
+
+        def observe_points(scene):
+            points, eye = probes.wrap("observe_points", orig_observe)(scene)
+            probes.points_seen = len(points)
+            return points, eye
+
+        MujocoScene.load_object, MujocoScene._ensure_renderer = load_object, ensure_renderer
+        MujocoScene.observe_points = observe_points
+        mujoco.Renderer.update_scene = self.wrap("render", orig_update)
+        mujoco.Renderer.render = self.wrap("render", orig_render)
+        egtrial.estimate_normals = self.wrap("normals", orig_normals)
+        egtrial.farthest_point_sampling = self.wrap("fps", orig_fps)
+        try:
+            yield self
+        finally:
+            MujocoScene.load_object, MujocoScene._ensure_renderer = orig_load, orig_ensure
+            MujocoScene.observe_points = orig_observe
+            mujoco.Renderer.update_scene, mujoco.Renderer.render = orig_update, orig_render
+            egtrial.estimate_normals, egtrial.farthest_point_sampling = orig_normals, orig_fps
+
+
+# --- pass 2: the mujoco calls of one trial ------------------------------------------------------------------
+@dataclass
+class Capture:
+    """Every mj_step call of a trial: nstep, controls, and the full state where egbench set it by hand."""
+
+    nstep: list[int] = field(default_factory=list)
+    ctrl: list[np.ndarray] = field(default_factory=list)
+    mocap_pos: list[np.ndarray] = field(default_factory=list)
+    mocap_quat: list[np.ndarray] = field(default_factory=list)
+    teleport: dict[int, np.ndarray] = field(default_factory=dict)  # step index → state to set first
+    forwards_before: dict[int, int] = field(default_factory=dict)  # step index → mj_forward calls before it
+    observe_at: int | None = None  # steps taken before the observation renders
+    final_qpos: np.ndarray | None = None
+
+
+class MujocoTap:
+    """Stands in for the ``mujoco`` module on one scene; logs mj_step / mj_forward, forwards the rest."""
+
+    def __init__(self, capture: Capture):
+        self._cap = capture
+        self._last_physics: np.ndarray | None = None
+        self._forwards = 0
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(mujoco, name)
+
+    def _state(self, m, d, sig) -> np.ndarray:
+        buf = np.empty(mujoco.mj_stateSize(m, sig))
+        mujoco.mj_getState(m, d, buf, sig)
+        return buf
+
+    def mj_forward(self, m, d) -> None:
+        self._forwards += 1
+        mujoco.mj_forward(m, d)
+
+    def mj_step(self, m, d, nstep: int = 1) -> None:
+        cap, i = self._cap, len(self._cap.nstep)
+        physics = self._state(m, d, PHYSICS)
+        if self._last_physics is None or not np.array_equal(physics, self._last_physics):
+            cap.teleport[i] = self._state(m, d, INTEGRATION)
+            cap.forwards_before[i] = self._forwards
+        self._forwards = 0
+        cap.nstep.append(int(nstep))
+        cap.ctrl.append(d.ctrl.copy())
+        cap.mocap_pos.append(d.mocap_pos.copy())
+        cap.mocap_quat.append(d.mocap_quat.copy())
+        mujoco.mj_step(m, d, nstep=nstep)
+        self._last_physics = self._state(m, d, PHYSICS)
+        cap.final_qpos = d.qpos.copy()
+
+
+def capture_trial(ctx: WorkerContext, scene: MujocoScene, spec: TrialSpec) -> tuple[Capture, TrialResult]:
+    cap = Capture()
+    orig_observe = scene.observe_points
+
+    def observe_points():
+        cap.observe_at = len(cap.nstep)
+        return orig_observe()
+
+    scene._mj, scene.observe_points = MujocoTap(cap), observe_points
+    try:
+        result = ctx.run(spec, out_dir=None, record=False)
+    finally:
+        scene._mj = mujoco
+        del scene.observe_points
+    return cap, result
+
+
+# --- pass 3: the bare script --------------------------------------------------------------------------------
+class Bare:
+    """Plain mujoco: one MjData and one Renderer per compiled model, replaying a Capture."""
+
+    def __init__(self, width: int, height: int):
+        self.width, self.height = width, height
+        self.model = self.data = self.renderer = None
+
+    def use(self, model) -> None:
+        if model is self.model:
+            return
+        self.close()
+        self.model, self.data = model, mujoco.MjData(model)
+        self.renderer = mujoco.Renderer(model, height=self.height, width=self.width)
+        self._render()  # warm the GL context and upload the meshes, outside any timing
+
+    def _render(self) -> tuple[np.ndarray, np.ndarray]:
+        r = self.renderer
+        r.enable_depth_rendering()
+        r.update_scene(self.data, camera="observer")
+        depth = r.render()
+        r.disable_depth_rendering()
+        r.enable_segmentation_rendering()
+        r.update_scene(self.data, camera="observer")
+        seg = r.render()
+        r.disable_segmentation_rendering()
+        return depth, seg
+
+    def _steps(self, cap: Capture, start: int, stop: int) -> None:
+        m, d = self.model, self.data
+        for i in range(start, stop):
+            state = cap.teleport.get(i)
+            if state is not None:
+                mujoco.mj_setState(m, d, state, INTEGRATION)
+                for _ in range(cap.forwards_before[i]):
+                    mujoco.mj_forward(m, d)
+            d.ctrl[:] = cap.ctrl[i]
+            d.mocap_pos[:] = cap.mocap_pos[i]
+            d.mocap_quat[:] = cap.mocap_quat[i]
+            mujoco.mj_step(m, d, nstep=cap.nstep[i])
+
+    def replay(self, cap: Capture) -> dict[str, Any]:
+        split = len(cap.nstep) if cap.observe_at is None else cap.observe_at
+        t0 = time.perf_counter()
+        self._steps(cap, 0, split)
+        t1 = time.perf_counter()
+        seg = None
+        if cap.observe_at is not None:
+            _, seg = self._render()
+        t2 = time.perf_counter()
+        self._steps(cap, split, len(cap.nstep))
+        t3 = time.perf_counter()
+        obj = self.model.geom("object_geom").id
+        pixels = (
+            0 if seg is None else int(((seg[..., 0] == obj) & (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM))).sum())
+        )
+        qpos_err = float(np.abs(self.data.qpos - cap.final_qpos).max()) if cap.final_qpos is not None else 0.0
+        return {
+            "settle": t1 - t0,
+            "observe": t2 - t1,
+            "execute": t3 - t2,
+            "settle_steps": sum(cap.nstep[:split]),
+            "execute_steps": sum(cap.nstep[split:]),
+            "execute_calls": len(cap.nstep) - split,
+            "object_pixels": pixels,
+            "replay_qpos_err": qpos_err,
+        }
+
+    def close(self) -> None:
+        if self.renderer is not None:
+            self.renderer.close()
+        self.model = self.data = self.renderer = None
+
+
+# --- per-tick costs of the _drive loop, measured in isolation -----------------------------------------------
+def per_call_us(fn: Callable[[], Any], n: int = 300) -> float:
+    fn()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t0) / n * 1e6
+
+
+def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, float]:
+    """µs per call of what ``_drive`` does each tick besides stepping (the scene is left reset)."""
+    T0 = scene.object_pose()  # any two poses will do
+    T1 = T0.copy()
+    T1[:3, 3] += 0.05
+    T1[:3, :3] = T1[:3, :3] @ np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
+    q = scene.data.ctrl.copy()
+    nstep = round(settings.control_dt / scene.model.opt.timestep)
+    trace_off = egtrial.Trace(scene, scene._asset, None)
+    trace_on = egtrial.Trace(scene, scene._asset, 0.0)  # a frame on every call
+    out = {
+        "interpolate_pose(min_jerk(s))": per_call_us(lambda: interpolate_pose(T0, T1, min_jerk(0.3))),
+        "scene.command": per_call_us(lambda: scene.command(T0, q)),
+        "trace.maybe_record (record off)": per_call_us(lambda: trace_off.maybe_record("x")),
+        "trace.maybe_record (record on, 1 frame)": per_call_us(lambda: trace_on.maybe_record("x")),
+        f"mj_step nstep={nstep} (parked, no contact)": per_call_us(
+            lambda: mujoco.mj_step(scene.model, scene.data, nstep=nstep)
+        ),
+    }
+    mujoco.mj_resetData(scene.model, scene.data)
+    return out
+
+
+# --- driver -------------------------------------------------------------------------------------------------
+def pick_specs(gripper: str, n: int, warmup: int) -> tuple[list[TrialSpec], list[TrialSpec]]:
+    specs = [s for s in expand(load_suite(SUITE), Registry.default()) if s.gripper == gripper]
+    if not specs:
+        sys.exit(f"no quickstart trial uses gripper {gripper!r}")
+    # run_suite's order: trials that share a scene run together.
+    specs.sort(
+        key=lambda s: (s.simulator, s.gripper, s.object_set, s.object_name, s.generator, s.ik_solver, s.trial_index)
+    )
+    timed = specs[:n]
+    # Warm-up trials on another object, so the first timed trial still pays its model rebuild as in a suite.
+    others = [s for s in reversed(specs) if s.object_name != timed[0].object_name] or specs[::-1]
+    return timed, others[:warmup]
+
+
+def ms(seconds: float) -> str:
+    return f"{seconds * 1e3:9.1f}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--trials", type=int, default=6, help="quickstart trials to time (default 6)")
+    parser.add_argument("--gripper", default="barrett_bh8_280", help="quickstart gripper (default barrett_bh8_280)")
+    parser.add_argument("--warmup", type=int, default=1, help="untimed trials first (imports, GL start-up)")
+    args = parser.parse_args(argv)
+
+    timed, warm = pick_specs(args.gripper, args.trials, args.warmup)
+    ctx = WorkerContext(Registry.default())
+    for spec in warm:
+        ctx.run(spec, out_dir=None, record=False)
+
+    camera = timed[0].protocol["camera"]
+    bare = Bare(camera["width"], camera["height"])
+    rows: list[dict[str, Any]] = []
+    mismatches: list[str] = []
+    scene: MujocoScene | None = None
+    for spec in timed:
+        probes = Probes()
+        with probes.installed():
+            t0 = time.perf_counter()
+            result = ctx.run(spec, out_dir=None, record=False)
+            wall = time.perf_counter() - t0
+        if result.details.get("error"):
+            sys.exit(f"{result.trial_id}: {result.details['error']}")
+        scene = next(v for k, v in ctx._cache.items() if k[0] == "scene")
+        cap, again = capture_trial(ctx, scene, spec)
+        same = (again.failure, again.details.get("sim_steps")) == (result.failure, result.details.get("sim_steps"))
+        if not same:
+            mismatches.append(f"{spec.object_name}#{spec.trial_index}")
+        bare.use(scene.model)
+        b = bare.replay(cap)
+        rows.append({"spec": spec, "result": result, "wall": wall, "probes": probes, "bare": b})
+
+    # ---- report --------------------------------------------------------------------------------------------
+    n = len(rows)
+    settings = ProtocolSettings.model_validate(timed[0].protocol)
+    egb = {p: sum(r["result"].timings_s.get(p, 0.0) for r in rows) for p in PHASES}
+    bar = {p: sum(r["bare"][p] for r in rows) for p in SIM_PHASES}
+    probe = defaultdict(float)
+    for r in rows:
+        for k, v in r["probes"].s.items():
+            probe[k] += v
+    rebuilt = [r for r in rows if r["probes"].rebuilt]
+    total = sum(egb.values())
+    sim_egb, sim_bare = sum(egb[p] for p in SIM_PHASES), sum(bar.values())
+    ratio = sim_egb / sim_bare
+    one_off = sum(r["probes"].s["load_object"] + r["probes"].s["renderer_create"] for r in rebuilt)
+    ratio_steady = (sim_egb - one_off) / sim_bare
+    exec_calls = sum(r["bare"]["execute_calls"] for r in rows)
+    executed = sum(1 for r in rows if "execute" in r["result"].timings_s)
+
+    print(
+        f"egbench trial overhead — quickstart, gripper {args.gripper}, {n} trials "
+        f"(+{len(warm)} warm-up), MUJOCO_GL={os.environ.get('MUJOCO_GL')}, mujoco {mujoco.__version__}"
+    )
+    print()
+    print("per trial (ms)          outcome          steps  settle observe propose      ik execute  | bare sim")
+    for r in rows:
+        s, res, b = r["spec"], r["result"], r["bare"]
+        t = res.timings_s
+        name = f"{s.object_name}#{s.trial_index}" + (" *" if r["probes"].rebuilt else "")
+        cells = "".join(f"{t.get(p, 0.0) * 1e3:8.1f}" for p in PHASES)
+        bare_ms = (b["settle"] + b["observe"] + b["execute"]) * 1e3
+        steps = b["settle_steps"] + b["execute_steps"]
+        print(f"  {name:<22}{res.failure or 'success':<15}{steps:>7}{cells}  |{bare_ms:8.1f}")
+    print("  (* object changed: MjSpec recompiled in settle, renderer re-created in observe)")
+    print()
+    print(f"mean per trial (ms)  {'egbench':>9} {'bare':>9} {'extra':>9}  {'ratio':>6}  share of egbench total")
+    for p in PHASES:
+        share = f"{egb[p] / total * 100:5.1f}%"
+        if p in SIM_PHASES:
+            line = f"{ms(egb[p] / n)} {ms(bar[p] / n)} {ms((egb[p] - bar[p]) / n)}  {egb[p] / max(bar[p], 1e-12):6.2f}"
+        else:
+            line = f"{ms(egb[p] / n)} {'—':>9} {'—':>9}  {'':>6}"
+        print(f"  {p:<18} {line}  {share}")
+    print(
+        f"  {'settle+obs+exec':<18} {ms(sim_egb / n)} {ms(sim_bare / n)} {ms((sim_egb - sim_bare) / n)}  {ratio:6.2f}"
+    )
+    print(f"  {'propose+ik':<18} {ms((egb['propose'] + egb['ik']) / n)}   (the algorithm under test: no bare part)")
+    print(f"  {'total (timings_s)':<18} {ms(total / n)}")
+    harness = sum(r["wall"] - sum(r["result"].timings_s.values()) for r in rows)
+    print(
+        f"  {'run() wall':<18} {ms(sum(r['wall'] for r in rows) / n)}   (+{harness / n * 1e3:.1f} outside the phases)"
+    )
+    print()
+    verdict = "meets" if ratio <= GOAL else "MISSES"
+    print(f"OVERHEAD RATIO  egbench(settle+observe+execute) / bare(same steps + renders) = {ratio:.2f}")
+    print(f"                goal ≤ {GOAL:.2f}: {verdict} the goal")
+    print(
+        f"                without the per-object model rebuild + renderer creation "
+        f"({len(rebuilt)}/{n} trials): {ratio_steady:.2f}"
+    )
+    print()
+    print("where the extra time goes (mean ms per trial)")
+    settle_other = egb["settle"] - probe["load_object"] - bar["settle"]
+    obs_post = probe["observe_points"] - probe["renderer_create"] - probe["render"]
+    obs_other = egb["observe"] - probe["observe_points"] - probe["normals"] - probe["fps"]
+    lines = [
+        ("settle: load_object, object changed (recompile)", sum(r["probes"].s["load_object"] for r in rebuilt)),
+        (
+            "settle: load_object, same object (reset + park)",
+            probe["load_object"] - sum(r["probes"].s["load_object"] for r in rebuilt),
+        ),
+        ("settle: place, pose, speed checks (rest)", settle_other),
+        ("observe: renderer creation", probe["renderer_create"]),
+        ("observe: two renders, egbench minus bare", probe["render"] - bar["observe"]),
+        ("observe: mask + back-projection", obs_post),
+        ("observe: estimate_normals (k-d tree + PCA)", probe["normals"]),
+        ("observe: farthest_point_sampling", probe["fps"]),
+        ("observe: subsample and rest", obs_other),
+        ("execute: Python per tick in _drive (+ checks)", egb["execute"] - bar["execute"]),
+    ]
+    for label, seconds in lines:
+        print(f"  {label:<48}{ms(seconds / n)}")
+    if exec_calls:
+        per_tick = (egb["execute"] - bar["execute"]) / exec_calls * 1e6
+        bare_tick = bar["execute"] / exec_calls * 1e6
+        print(
+            f"  execute ticks: {exec_calls / max(executed, 1):.0f} per trial; bare {bare_tick:.0f} µs/tick of physics,"
+        )
+        print(f"  egbench adds {per_tick:.0f} µs/tick ({executed}/{n} trials reached execute)")
+    print()
+    assert scene is not None
+    print("per-call cost of the _drive loop's pieces, in isolation (µs)")
+    for label, us in tick_costs(scene, settings).items():
+        print(f"  {label:<48}{us:9.1f}")
+    frames = round(
+        (settings.approach_s + settings.close_s + settings.squeeze_s + settings.lift_s + settings.hold_s)
+        / settings.record_dt
+    )
+    print(f"  (with recording on, a trial records ~{frames} frames at record_dt={settings.record_dt}s)")
+    print()
+    err = max(r["bare"]["replay_qpos_err"] for r in rows)
+    pix = [(r["probes"].points_seen, r["bare"]["object_pixels"]) for r in rows]
+    print(
+        f"checks: bare replay reproduces the trajectory (max |Δqpos| at the end {err:.1e}); "
+        f"object pixels egbench/bare {pix}; "
+        + ("capture pass reproduced every timed trial" if not mismatches else f"capture DIFFERED for {mismatches}")
+    )
+    bare.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,54 @@
+"""Shared fixtures. Tests run real MuJoCo, real meshes and real plugins; nothing is mocked."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED_ASSETS = REPO.parent / "shared" / "assets"
+
+
+@pytest.fixture(scope="session")
+def shared_assets() -> Path:
+    """../shared/assets; skipped when absent, except under EGBENCH_REQUIRE_SHARED=1 (CI), where it fails."""
+    if not SHARED_ASSETS.is_dir():
+        if os.environ.get("EGBENCH_REQUIRE_SHARED") == "1":
+            pytest.fail(f"EGBENCH_REQUIRE_SHARED=1 but {SHARED_ASSETS} does not exist")
+        pytest.skip(f"third-party assets not found at {SHARED_ASSETS} (set EGBENCH_REQUIRE_SHARED=1 to fail)")
+    return SHARED_ASSETS
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(1234)
+
+
+@pytest.fixture(scope="session")
+def registry():
+    from egbench.registry import Registry
+
+    return Registry.default()
+
+
+def write_suite(path: Path, **fields) -> Path:
+    """A small valid suite, with fields overridden, as YAML."""
+    import yaml
+
+    suite = {
+        "name": "test",
+        "seed": 7,
+        "simulators": ["mujoco"],
+        "grippers": ["parallel_jaw"],
+        "generators": ["random"],
+        "ik_solvers": ["analytic"],
+        "object_sets": [{"name": "primitives", "count": 2}],
+        "trials_per_object": 2,
+        "overrides": {"hold_s": 1.0},
+    }
+    suite.update(fields)
+    path.write_text(yaml.safe_dump(suite, sort_keys=False))
+    return path

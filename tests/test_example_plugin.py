@@ -1,0 +1,139 @@
+"""The example third-party distribution (examples/egbench-example-plugin) installs offline and plugs in.
+
+It is installed with pip into a temporary directory (no network, global site-packages untouched) and used from
+subprocesses that put that directory on PYTHONPATH, exactly as a user's separately installed plugin would be.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+pytestmark = [pytest.mark.mujoco, pytest.mark.slow]
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "egbench-example-plugin"
+DISTRIBUTION = "egbench-example-plugin"
+# `python -m egbench.cli` does not work (a package without __main__.py), so call the console entry directly.
+EGBENCH = [sys.executable, "-c", "from egbench.cli import main; main()"]
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The example distribution, pip-installed into a fresh --target directory."""
+    root = tmp_path_factory.mktemp("example_plugin")
+    # Build from a copy: setuptools writes build/ and *.egg-info next to the sources it builds.
+    source = root / "src"
+    shutil.copytree(EXAMPLE, source, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+    target = root / "site"
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--no-deps",
+            "--no-build-isolation",
+            "--no-index",
+            "--disable-pip-version-check",
+            "--target",
+            str(target),
+            str(source),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert (target / "egbench_example").is_dir()
+    return target
+
+
+def _run(args: list[str], site: Path, cwd: Path) -> subprocess.CompletedProcess[str]:
+    env = {k: v for k, v in os.environ.items() if k != "EGBENCH_DISABLE_PLUGINS"}
+    env["PYTHONPATH"] = os.pathsep.join([str(site), *filter(None, [os.environ.get("PYTHONPATH")])])
+    return subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
+
+
+def test_plugins_lists_the_example_distribution(site: Path, tmp_path: Path) -> None:
+    proc = _run([*EGBENCH, "plugins"], site, tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    for name in ("antipodal_example", "cubes_example"):
+        rows = [line for line in proc.stdout.splitlines() if f" {name} " in line]
+        assert len(rows) == 1, proc.stdout
+        assert DISTRIBUTION in rows[0], rows[0]
+        assert " ok " in rows[0], rows[0]
+
+
+def test_suite_runs_with_the_example_plugins(site: Path, tmp_path: Path) -> None:
+    suite = tmp_path / "example.yaml"
+    suite.write_text(
+        textwrap.dedent(
+            """\
+            name: example_plugin
+            seed: 0
+            simulators: [mujoco]
+            grippers: [parallel_jaw]
+            generators: [antipodal_example]
+            ik_solvers: [analytic]
+            object_sets:
+              - {name: cubes_example, count: 1}
+            trials_per_object: 1
+            overrides: {hold_s: 0.5}
+            """
+        )
+    )
+    out = tmp_path / "out"
+    proc = _run([*EGBENCH, "run", str(suite), "--out", str(out), "--no-record"], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    db = sqlite3.connect(out / "results.sqlite")
+    try:
+        rows = db.execute("SELECT generator, object_set, failure FROM trials").fetchall()
+    finally:
+        db.close()
+    assert len(rows) == 1, rows
+    generator, object_set, failure = rows[0]
+    assert (generator, object_set) == ("antipodal_example", "cubes_example")
+    assert failure is None or not failure.startswith("error:"), failure
+
+
+def test_generator_is_deterministic_and_fits_every_gripper(site: Path, tmp_path: Path) -> None:
+    script = textwrap.dedent(
+        """\
+        import numpy as np
+        from egbench.pointcloud import sample_surface
+        from egbench.registry import Registry
+        from egbench.runner import resolve_gripper
+
+        registry = Registry.default()
+        cubes = registry.get("object_sets", "cubes_example")
+        objects = cubes(cubes.Config(count=2), seed=7)
+        assert objects.list_objects() == ["cube_000", "cube_001"]
+        asset = objects.load("cube_001")
+        assert objects.load("cube_001").extents.tolist() == asset.extents.tolist()
+        points, normals = sample_surface(asset.vertices, asset.faces, 1024, np.random.default_rng(0))
+        cloud_cls = __import__("egbench.types", fromlist=["ObjectCloud"]).ObjectCloud
+        cloud = cloud_cls(points=points, normals=normals)
+
+        cls = registry.get("contact_generators", "antipodal_example")
+        generator = cls(cls.Config(candidates=64, top_k=5))
+        for name in ("parallel_jaw", "barrett_bh8_280"):
+            gripper = resolve_gripper(registry, name)
+            a = generator.propose(cloud, gripper, np.random.default_rng(3))
+            b = generator.propose(cloud, gripper, np.random.default_rng(3))
+            assert 1 <= len(a) <= 5, (name, len(a))
+            assert all(s.points.shape == (gripper.n_fingers, 3) for s in a), name
+            assert [s.score for s in a] == sorted((s.score for s in a), reverse=True), name
+            assert all(np.array_equal(x.points, y.points) and x.score == y.score for x, y in zip(a, b)), name
+        print("ok")
+        """
+    )
+    proc = _run([sys.executable, "-c", script], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.strip() == "ok"

@@ -1,0 +1,95 @@
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+from conftest import REPO
+
+from egbench.errors import ConfigError
+from egbench.gripper import Gripper
+
+BUILTIN = ["barrett_bh8_280", "parallel_jaw"]
+
+
+@pytest.mark.parametrize("name", BUILTIN)
+def test_builtin_grippers_load_from_the_registry(registry, name):
+    from egbench.runner import resolve_gripper
+
+    g = resolve_gripper(registry, name)
+    assert g.name == name
+    tips, actuators = g.workspace(256)
+    assert tips.shape == (256, g.n_fingers, 3) and actuators.shape == (256, g.n_actuators)
+    lo, hi = g.actuator_ranges.T
+    assert np.all((actuators >= lo) & (actuators <= hi))
+
+
+def test_barrett_counts_and_couplings():
+    g = Gripper.load(REPO / "grippers" / "barrett_bh8_280")
+    assert (g.n_fingers, g.n_actuators, len(g.movable_joints)) == (3, 4, 8)
+    q = dict(zip(g.driven_joints, g.joint_targets(np.array([0.5, 1.0, 2.0, 0.3])), strict=True))
+    assert q["f2_spread"] == pytest.approx(0.5) and q["f1_distal"] == pytest.approx(0.343)
+    assert q["f2_distal"] == pytest.approx(0.686)
+
+
+def test_parallel_jaw_opening_matches_its_actuator():
+    g = Gripper.load(REPO / "grippers" / "parallel_jaw")
+    tips = g.fingertips_palm(np.array([[0.0], [0.02]]))
+    gap = np.linalg.norm(tips[:, 0] - tips[:, 1], axis=1)
+    np.testing.assert_allclose(gap, [0.09, 0.05], atol=1e-9)
+
+
+def test_workspace_is_deterministic():
+    g = Gripper.load(REPO / "grippers" / "barrett_bh8_280")
+    a, _ = g.workspace(128, seed=3)
+    b, _ = g.workspace(128, seed=3)
+    c, _ = g.workspace(128, seed=4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.allclose(a, c)
+
+
+def _copy(tmp_path, name="parallel_jaw"):
+    folder = tmp_path / name
+    shutil.copytree(REPO / "grippers" / name, folder)
+    return folder
+
+
+def _edit(folder, change):
+    spec = yaml.safe_load((folder / "gripper.yaml").read_text())
+    change(spec)
+    (folder / "gripper.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
+
+
+def test_schema_error_names_file_line_and_field(tmp_path):
+    folder = _copy(tmp_path)
+    _edit(folder, lambda s: s["actuators"][0].update(range=[0.05, 0.0]))
+    with pytest.raises(ConfigError, match=r"gripper.yaml:\d+ actuators.0: Value error, range must be"):
+        Gripper.load(folder)
+
+
+def test_unknown_joint_or_link_is_named(tmp_path):
+    folder = _copy(tmp_path)
+    _edit(folder, lambda s: s["couplings"][0].update(joint="no_such_joint"))
+    with pytest.raises(ConfigError, match="couplings.0.joint: no movable joint 'no_such_joint'"):
+        Gripper.load(folder)
+    folder = _copy(tmp_path / "b")
+    _edit(folder, lambda s: s["fingers"][1].update(link="ghost"))
+    with pytest.raises(ConfigError, match="fingers.1.link: no link 'ghost'"):
+        Gripper.load(folder)
+
+
+def test_coupling_to_unknown_actuator_and_missing_description(tmp_path):
+    folder = _copy(tmp_path)
+    _edit(folder, lambda s: s["couplings"][0].update(actuator="squeeze"))
+    with pytest.raises(ConfigError, match="is not an actuator"):
+        Gripper.load(folder)
+    folder = _copy(tmp_path / "b")
+    (folder / "parallel_jaw.urdf").unlink()
+    with pytest.raises(ConfigError, match="description: file not found"):
+        Gripper.load(folder)
+
+
+def test_content_hash_follows_the_folder(tmp_path):
+    folder = _copy(tmp_path)
+    before = Gripper.load(folder).content_hash
+    _edit(folder, lambda s: s.update(friction=0.7))
+    assert Gripper.load(folder).content_hash != before

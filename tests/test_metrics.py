@@ -1,0 +1,52 @@
+import numpy as np
+import pytest
+
+from egbench.metrics import FORCE_CLOSURE_GQS, cloud_frame, force_closure_error, gqs
+
+
+def test_antipodal_pair_on_sphere_is_force_closure():
+    r = 0.03
+    points = np.array([[[r, 0, 0], [-r, 0, 0]]])
+    score = gqs(points, points / r, np.zeros(3), r)
+    assert score[0] > 0.99
+
+
+def test_well_spread_tripod_on_cylinder_is_force_closure():
+    r, angles = 0.035, np.deg2rad([0, 120, 240])
+    points = np.stack([r * np.cos(angles), r * np.sin(angles), np.full(3, 0.005)], axis=1)[None]
+    normals = np.concatenate([points[..., :2] / r, np.zeros((1, 3, 1))], axis=-1)
+    assert gqs(points, normals, np.zeros(3), 0.05)[0] > 0.95
+
+
+def test_three_contacts_on_one_box_face_are_not():
+    points = np.array([[[0.01, 0.0, 0.03], [-0.01, 0.01, 0.03], [0.0, -0.01, 0.03]]])
+    normals = np.tile([0.0, 0.0, 1.0], (1, 3, 1))
+    assert gqs(points, normals, np.zeros(3), 0.05)[0] < 0.01
+
+
+def test_gqs_range_and_monotone_in_error(rng):
+    points = rng.normal(size=(256, 3, 3)) * 0.03
+    normals = rng.normal(size=(256, 3, 3))
+    centre, scale = np.zeros(3), 0.05
+    E = force_closure_error(points, normals, centre, scale)
+    scores = gqs(points, normals, centre, scale)
+    assert np.all((scores > 0) & (scores <= 1))
+    order = np.argsort(E)
+    assert np.all(np.diff(scores[order]) <= 1e-12)
+    # Random triples rarely close: most fall below the paper's threshold.
+    assert np.mean(scores > FORCE_CLOSURE_GQS) < 0.5
+
+
+def test_vectorised_equals_one_at_a_time(rng):
+    points = rng.normal(size=(16, 4, 3))
+    normals = rng.normal(size=(16, 4, 3))
+    batch = gqs(points, normals, np.zeros(3), 1.0)
+    single = [gqs(points[i : i + 1], normals[i : i + 1], np.zeros(3), 1.0)[0] for i in range(16)]
+    np.testing.assert_allclose(batch, single)
+
+
+def test_cloud_frame():
+    pts = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 2.0, 0], [0, -2.0, 0]])
+    centre, scale = cloud_frame(pts)
+    np.testing.assert_allclose(centre, 0)
+    assert scale == pytest.approx(2.0)

@@ -1,0 +1,114 @@
+"""The MuJoCo backend and the trial protocol, end to end, with real physics, rendering and meshes."""
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from conftest import REPO, write_suite
+from scipy.spatial.transform import Rotation
+
+from egbench.geometry import apply, make_transform
+from egbench.gripper import Gripper
+from egbench.protocol import resolve_protocol
+
+pytestmark = pytest.mark.mujoco
+
+
+@pytest.fixture(scope="module")
+def camera():
+    return resolve_protocol("efficientgrasp-v1").camera.model_dump()
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "parallel_jaw"])
+def test_simulated_fingertips_match_the_kinematic_model(name, camera):
+    from egbench_mujoco.simulator import MujocoSimulator
+
+    gripper = Gripper.load(REPO / "grippers" / name)
+    scene = MujocoSimulator().make_scene(gripper, camera)
+    rng = np.random.default_rng(0)
+    lo, hi = gripper.actuator_ranges.T
+    for _ in range(3):
+        a = lo + rng.random(len(lo)) * (hi - lo)
+        T = make_transform(Rotation.random(random_state=rng).as_matrix(), np.array([0.3, 0.2, 0.6]))
+        scene.set_gripper(T, gripper.joint_targets(a))
+        scene.step(0.3)  # drives and wrist weld hold the pose
+        predicted = apply(T, gripper.fingertips_palm(a[None])[0])
+        assert np.linalg.norm(scene.fingertips_world() - predicted, axis=1).max() < 1e-3
+    scene.close()
+
+
+def test_observed_cloud_lies_on_the_object(camera, registry):
+    from egbench.objects.selection import open_object_set
+    from egbench.trial import observe, random_object_pose, settle
+    from egbench_mujoco.simulator import MujocoSimulator
+
+    settings = resolve_protocol("efficientgrasp-v1")
+    asset = open_object_set(registry, "primitives", {"shapes": ["sphere"]}, 0).load("sphere_000")
+    gripper = Gripper.load(REPO / "grippers" / "parallel_jaw")
+    scene = MujocoSimulator().make_scene(gripper, camera)
+    rng = np.random.default_rng(0)
+    scene.load_object(asset)
+    scene.place_object(random_object_pose(asset, settings, rng))
+    settle(scene, settings)
+    cloud = observe(scene, settings, rng)
+    T = scene.object_pose()
+    radius = asset.extents[0] / 2
+    distance = np.linalg.norm(cloud.points - T[:3, 3], axis=1)
+    assert cloud.points.shape == (2048, 3)
+    assert np.abs(distance - radius).max() < 0.003  # depth quantisation and mesh facets
+    radial = (cloud.points - T[:3, 3]) / distance[:, None]
+    assert np.median(np.sum(radial * cloud.normals, axis=1)) > 0.97
+    eye = np.array(camera["eye"])
+    assert np.all(np.sum((eye - cloud.points) * cloud.normals, axis=1) > 0)  # the visible side only
+    scene.close()
+
+
+def _one_spec(tmp_path, registry, **fields):
+    from egbench.suite import expand, load_suite
+
+    return expand(load_suite(write_suite(tmp_path / "s.yaml", **fields)), registry)[0]
+
+
+def test_one_full_trial_end_to_end_with_recording(tmp_path, registry):
+    from egbench.runner import WorkerContext
+
+    spec = _one_spec(tmp_path, registry, object_sets=[{"name": "primitives", "count": 1,
+                                                       "options": {"shapes": ["cylinder"]}}])
+    result = WorkerContext(registry).run(spec, tmp_path, record=True)
+    assert result.failure is None or result.failure in {
+        "ik_unreachable", "collision_on_approach", "no_contact", "slipped", "sim_unstable", "generator_empty"
+    }, result.details
+    assert set(result.timings_s) >= {"settle", "observe", "propose", "ik"}
+    assert result.backend["backend"] == "mujoco" and result.backend["timestep"] == pytest.approx(0.002)
+    assert 0 < result.gqs <= 1
+    recording = tmp_path / result.recording
+    assert recording.is_file() and recording.stat().st_size > 10_000
+    rerun = shutil.which("rerun")
+    assert rerun, "the rerun CLI comes with rerun-sdk"
+    verify = subprocess.run([rerun, "rrd", "verify", str(recording)], capture_output=True, text=True, timeout=120)
+    assert verify.returncode == 0, verify.stderr
+
+
+def test_parallel_jaw_lifts_some_primitive(tmp_path, registry):
+    """Random contacts + analytic IK must lift at least one of five primitives with the parallel jaw."""
+    from egbench.runner import WorkerContext
+    from egbench.suite import expand, load_suite
+
+    path = write_suite(tmp_path / "p.yaml", seed=0, object_sets=[{"name": "primitives", "count": 5}],
+                       trials_per_object=1)
+    context = WorkerContext(registry)
+    results = [context.run(s, None, record=False) for s in expand(load_suite(path), registry)]
+    assert any(r.success for r in results), [(r.spec.object_name, r.failure, r.details) for r in results]
+    lifted = [r for r in results if r.success]
+    assert all(r.details["object_lift_m"] >= 0.05 and r.details["fingers_at_end"] == 2 for r in lifted)
+
+
+def test_same_seed_same_outcome(tmp_path, registry):
+    from egbench.runner import WorkerContext
+
+    spec = _one_spec(tmp_path, registry)
+    a = WorkerContext(registry).run(spec, None, record=False)
+    b = WorkerContext(registry).run(spec, None, record=False)
+    assert (a.success, a.failure, a.gqs, a.ik_error_mm) == (b.success, b.failure, b.gqs, b.ik_error_mm)
+    assert a.details == b.details

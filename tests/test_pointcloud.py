@@ -1,0 +1,57 @@
+import numpy as np
+import trimesh
+
+from egbench.pointcloud import estimate_normals, farthest_point_sampling, sample_surface
+
+
+def _sphere(radius=0.04):
+    mesh = trimesh.creation.icosphere(subdivisions=4, radius=radius)
+    return np.asarray(mesh.vertices), np.asarray(mesh.faces)
+
+
+def test_surface_samples_lie_on_the_sphere(rng):
+    v, f = _sphere()
+    points, normals = sample_surface(v, f, 5000, rng)
+    radii = np.linalg.norm(points, axis=1)
+    assert np.all(radii <= 0.04 + 1e-9) and np.all(radii > 0.0395)
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
+    assert np.mean(np.sum(normals * points / radii[:, None], axis=1)) > 0.99
+
+
+def test_fps_covers_the_surface_better_than_random(rng):
+    v, f = _sphere()
+    points, _ = sample_surface(v, f, 8000, rng)
+    fps = points[farthest_point_sampling(points, 256, rng)]
+    rand = points[rng.choice(len(points), 256, replace=False)]
+
+    def coverage_radius(subset):  # the largest distance from any point to its nearest chosen point
+        d = np.linalg.norm(points[:, None] - subset[None], axis=-1)
+        return d.min(axis=1).max()
+
+    assert coverage_radius(fps) < 0.7 * coverage_radius(rand)
+    assert len(np.unique(farthest_point_sampling(points, 256, rng))) == 256
+
+
+def test_fps_pads_small_clouds_to_the_requested_size(rng):
+    points = rng.normal(size=(10, 3))
+    idx = farthest_point_sampling(points, 32, rng)
+    assert len(idx) == 32 and set(range(10)) <= set(idx.tolist())
+
+
+def test_fps_is_deterministic_for_a_seed():
+    points = np.random.default_rng(0).normal(size=(2000, 3))
+    a = farthest_point_sampling(points, 64, np.random.default_rng(5))
+    b = farthest_point_sampling(points, 64, np.random.default_rng(5))
+    np.testing.assert_array_equal(a, b)
+
+
+def test_normals_on_a_known_mesh_point_outward_to_the_viewer(rng):
+    v, f = _sphere()
+    points, _ = sample_surface(v, f, 6000, rng)
+    viewer = np.array([1.0, 0.0, 0.6])
+    visible = points[(points @ viewer) > 0.0]  # the half a camera at `viewer` could see
+    normals = estimate_normals(visible, k=16, viewpoint=viewer)
+    truth = visible / np.linalg.norm(visible, axis=1, keepdims=True)
+    angles = np.degrees(np.arccos(np.clip(np.sum(normals * truth, axis=1), -1, 1)))
+    assert np.median(angles) < 3.0
+    assert np.percentile(angles, 95) < 10.0

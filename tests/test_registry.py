@@ -1,0 +1,112 @@
+"""The registry over entry points, exercised with a test-only distribution written to a temporary path."""
+
+import importlib.metadata as md
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from egbench.errors import PluginLoadError, UnknownPluginError
+from egbench.registry import Registry
+
+
+@pytest.fixture
+def test_distribution(tmp_path, monkeypatch):
+    """A distribution 'egbench-testdist' with a generator, a broken generator and an invalid IK solver."""
+    (tmp_path / "egbench_testdist.py").write_text(
+        textwrap.dedent(
+            """
+            class Generator:
+                def propose(self, cloud, gripper, rng):
+                    return []
+
+            class NotASolver:
+                pass
+            """
+        )
+    )
+    info = tmp_path / "egbench_testdist-0.3.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: egbench-testdist\nVersion: 0.3.1\n")
+    (info / "entry_points.txt").write_text(
+        "[egbench.contact_generators]\n"
+        "testgen = egbench_testdist:Generator\n"
+        "broken = egbench_testdist_missing:Generator\n"
+        "[egbench.ik_solvers]\n"
+        "notasolver = egbench_testdist:NotASolver\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    (dist,) = md.distributions(path=[str(tmp_path)])
+    return list(dist.entry_points)
+
+
+def test_lists_names_with_provenance_without_importing(test_distribution):
+    registry = Registry(test_distribution)
+    assert registry.names("contact_generators") == ["broken", "testgen"]
+    info = registry.info("contact_generators", "testgen")
+    assert (info.distribution, info.version, info.group) == ("egbench-testdist", "0.3.1", "egbench.contact_generators")
+    assert "egbench_testdist" not in sys.modules
+
+
+def test_get_loads_and_caches(test_distribution):
+    registry = Registry(test_distribution)
+    cls = registry.get("contact_generators", "testgen")
+    assert cls.__name__ == "Generator" and registry.get("contact_generators", "testgen") is cls
+
+
+def test_unknown_name_lists_known_ones_and_suggests(test_distribution):
+    registry = Registry(test_distribution)
+    with pytest.raises(UnknownPluginError) as exc:
+        registry.get("contact_generators", "testgne")
+    message = str(exc.value)
+    assert "known: broken, testgen" in message and "Did you mean 'testgen'?" in message
+    assert "\n" not in message
+
+
+def test_import_failure_names_plugin_and_distribution_and_spares_the_rest(test_distribution):
+    registry = Registry(test_distribution)
+    with pytest.raises(PluginLoadError, match=r"'broken' \(egbench-testdist 0.3.1.*ModuleNotFoundError"):
+        registry.get("contact_generators", "broken")
+    assert registry.load_status("contact_generators", "broken").startswith("failed")
+    assert registry.load_status("contact_generators", "testgen") == "ok"
+
+
+def test_plugin_without_its_methods_is_rejected_on_load(test_distribution):
+    registry = Registry(test_distribution)
+    with pytest.raises(PluginLoadError, match="lacks solve"):
+        registry.get("ik_solvers", "notasolver")
+
+
+def test_disabled_plugins_are_hidden(test_distribution):
+    registry = Registry(test_distribution, disabled=["testgen"])
+    assert registry.names("contact_generators") == ["broken"]
+    with pytest.raises(UnknownPluginError, match="disabled"):
+        registry.get("contact_generators", "testgen")
+
+
+def test_same_name_from_two_distributions_is_a_conflict(test_distribution):
+    builtin = [ep for ep in md.entry_points(group="egbench.contact_generators") if ep.name == "random"]
+    clash = md.EntryPoint("random", "egbench_testdist:Generator", "egbench.contact_generators")
+    clash = clash._for(test_distribution[0].dist)
+    registry = Registry([*builtin, clash])
+    assert registry.conflicts and "random" in registry.conflicts[0]
+
+
+def test_builtins_are_registered_like_third_party_plugins(registry):
+    assert "mujoco" in registry.names("simulators")
+    assert {"barrett_bh8_280", "parallel_jaw"} <= set(registry.names("grippers"))
+    assert registry.info("simulators", "mujoco").distribution == "egbench"
+    for kind in ("simulators", "contact_generators", "ik_solvers", "object_sets"):
+        for name in registry.names(kind):
+            assert registry.load_status(kind, name) == "ok", (kind, name)
+
+
+def test_importing_egbench_imports_no_heavy_dependency():
+    code = (
+        "import sys, egbench, egbench.cli, egbench.suite, egbench.registry, egbench.runner, egbench.trial\n"
+        "heavy = [m for m in ('mujoco', 'pybullet', 'sapien', 'torch', 'ray', 'rerun') if m in sys.modules]\n"
+        "print(','.join(heavy))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""

@@ -1,0 +1,79 @@
+"""Running suites into a results store: skipping finished trials, surviving crashes, keeping errors."""
+
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import write_suite
+
+from egbench.registry import Registry
+from egbench.runner import run_suite
+from egbench.store import ResultStore
+from egbench.suite import load_suite
+
+pytestmark = pytest.mark.mujoco
+
+
+def _count(out):
+    try:
+        with sqlite3.connect(out / "results.sqlite") as db:
+            return db.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+    except sqlite3.OperationalError:  # the run has created the file but not yet its tables
+        return 0
+
+
+def test_second_run_skips_finished_trials(tmp_path, registry):
+    suite = load_suite(write_suite(tmp_path / "s.yaml"))
+    first = run_suite(suite, tmp_path / "out", registry, record=False, limit=3)
+    assert (first.total, first.ran, first.skipped) == (4, 3, 0)
+    second = run_suite(suite, tmp_path / "out", registry, record=False)
+    assert (second.ran, second.skipped) == (1, 3)
+    third = run_suite(suite, tmp_path / "out", registry, record=False)
+    assert third.ran == 0 and _count(tmp_path / "out") == 4
+    store = ResultStore(tmp_path / "out", create=False)
+    meta = store.meta()
+    assert meta["suite"] == "test" and any(p["name"] == "mujoco" for p in meta["plugins"])
+    store.close()
+
+
+def test_killed_run_resumes_without_losing_finished_trials(tmp_path):
+    suite = write_suite(tmp_path / "s.yaml", object_sets=[{"name": "primitives", "count": 3}])
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-c", "from egbench.cli import main; main()", "run", str(suite), "--out", str(out),
+           "--no-record", "--workers", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if (out / "results.sqlite").exists() and _count(out) >= 2:
+            break
+        if proc.poll() is not None:
+            pytest.fail(f"run ended before it could be killed: {proc.stderr.read().decode()}")
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # a crash: no clean-up runs
+    proc.wait()
+    proc.stderr.close()
+    finished = _count(out)
+    assert 2 <= finished < 6
+    summary = run_suite(load_suite(suite), out, Registry.default(), record=False)
+    assert summary.skipped == finished and summary.ran == 6 - finished
+    assert _count(out) == 6
+
+
+def test_a_failing_trial_is_stored_as_an_error_and_the_suite_goes_on(tmp_path, registry):
+    bad_gripper = tmp_path / "broken_jaw"
+    bad_gripper.mkdir()
+    (bad_gripper / "gripper.yaml").write_text("name: broken_jaw\ndescription: missing.urdf\n")
+    suite = write_suite(tmp_path / "s.yaml", grippers=[{"name": "broken_jaw", "path": str(bad_gripper)},
+                                                        "parallel_jaw"], trials_per_object=1)
+    summary = run_suite(load_suite(suite), tmp_path / "out", registry, record=False)
+    assert summary.ran == 4
+    store = ResultStore(tmp_path / "out", create=False)
+    rows = list(store.rows())
+    store.close()
+    broken = [r for r in rows if r["gripper"] == "broken_jaw"]
+    assert len(broken) == 2 and all(r["failure"] == "error:ConfigError" for r in broken)
+    assert "palm" in broken[0]["payload_json"]  # the validation message is kept with the row

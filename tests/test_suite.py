@@ -1,0 +1,88 @@
+import pytest
+from conftest import write_suite
+
+from egbench.errors import ConfigError
+from egbench.suite import expand, load_suite
+
+
+def test_expansion_is_the_cartesian_product(tmp_path, registry):
+    path = write_suite(tmp_path / "s.yaml", grippers=["parallel_jaw", "barrett_bh8_280"])
+    specs = expand(load_suite(path), registry)
+    assert len(specs) == 2 * 2 * 2  # grippers × objects × trials
+    assert len({s.trial_id for s in specs}) == len(specs)
+
+
+def test_expansion_and_seeds_are_deterministic(tmp_path, registry):
+    path = write_suite(tmp_path / "s.yaml", grippers=["parallel_jaw", "barrett_bh8_280"])
+    a = expand(load_suite(path), registry)
+    b = expand(load_suite(path), registry)
+    assert [(s.trial_id, s.seed) for s in a] == [(s.trial_id, s.seed) for s in b]
+
+
+def test_seed_pairs_trials_across_grippers_and_changes_with_the_suite_seed(tmp_path, registry):
+    path = write_suite(tmp_path / "s.yaml", grippers=["parallel_jaw", "barrett_bh8_280"])
+    specs = expand(load_suite(path), registry)
+    by_coords = {}
+    for s in specs:
+        by_coords.setdefault((s.object_name, s.trial_index), set()).add(s.seed)
+    assert all(len(seeds) == 1 for seeds in by_coords.values())  # same object, same pose for every gripper
+    assert len({next(iter(v)) for v in by_coords.values()}) == len(by_coords)
+    other = expand(load_suite(write_suite(tmp_path / "t.yaml", seed=8)), registry)
+    assert {s.seed for s in other}.isdisjoint({s.seed for s in specs})
+
+
+def test_unknown_plugin_is_one_line_with_known_names(tmp_path, registry):
+    path = write_suite(tmp_path / "s.yaml", generators=["randon"])
+    with pytest.raises(ConfigError) as exc:
+        expand(load_suite(path), registry)
+    message = str(exc.value)
+    assert "\n" not in message
+    line = path.read_text().splitlines().index("- randon") + 1
+    assert f"{path}:{line} generators.0.name: unknown contact generator 'randon'" in message
+    assert "known: random" in message and "Did you mean 'random'?" in message
+
+
+def test_malformed_yaml_names_the_line(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("name: x\nsimulators: [mujoco\ngrippers: [parallel_jaw]\n")
+    with pytest.raises(ConfigError, match=r"bad.yaml:3:\d+: malformed YAML"):
+        load_suite(path)
+
+
+def test_schema_errors_name_line_and_field(tmp_path):
+    path = write_suite(tmp_path / "s.yaml", trials_per_object=0, colour="blue")
+    with pytest.raises(ConfigError) as exc:
+        load_suite(path)
+    lines = str(exc.value).splitlines()
+    assert any("trials_per_object" in line and "s.yaml:" in line for line in lines)
+    assert any("colour: Extra inputs are not permitted" in line for line in lines)
+
+
+def test_plugin_options_are_checked_against_the_plugins_config(tmp_path, registry):
+    path = write_suite(tmp_path / "s.yaml", generators=[{"name": "random", "options": {"candidatez": 5}}])
+    with pytest.raises(ConfigError, match=r"s.yaml:\d+ generators.0.options.candidatez: Extra inputs"):
+        expand(load_suite(path), registry)
+
+
+def test_protocol_overrides_are_closed(tmp_path, registry):
+    path = write_suite(tmp_path / "s.yaml", overrides={"hold_seconds": 5})
+    with pytest.raises(ConfigError, match="overrides.hold_seconds: Extra inputs"):
+        expand(load_suite(path), registry)
+
+
+def test_object_set_filters_and_random_pick(tmp_path, registry):
+    sets = [{"name": "pybullet_data", "include": ["random_urdfs/*"], "count": 3, "pick": "random"}]
+    specs = expand(load_suite(write_suite(tmp_path / "s.yaml", object_sets=sets, trials_per_object=1)), registry)
+    names = [s.object_name for s in specs]
+    assert len(names) == 3 and all(n.startswith("random_urdfs/") for n in names)
+    again = expand(load_suite(write_suite(tmp_path / "t.yaml", object_sets=sets, trials_per_object=1)), registry)
+    assert names == [s.object_name for s in again]
+
+
+def test_quickstart_suite_is_valid(registry):
+    from conftest import REPO
+
+    specs = expand(load_suite(REPO / "suites" / "quickstart.yaml"), registry)
+    objects = {(s.object_set, s.object_name) for s in specs}
+    assert len(objects) >= 5 and {s.gripper for s in specs} == {"barrett_bh8_280", "parallel_jaw"}
+    assert all(s.trial_index < 2 for s in specs) and max(s.trial_index for s in specs) == 1
