@@ -39,7 +39,6 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
 
 import mujoco
 import numpy as np
-from egbench_mujoco.simulator import MujocoScene
 
 import egbench.trial as egtrial
 from egbench.geometry import interpolate_pose, min_jerk
@@ -48,6 +47,7 @@ from egbench.registry import Registry
 from egbench.runner import WorkerContext
 from egbench.suite import expand, load_suite
 from egbench.types import TrialResult, TrialSpec
+from egbench_mujoco.simulator import MujocoScene
 
 ROOT = Path(__file__).resolve().parents[1]
 SUITE = ROOT / "suites" / "quickstart.yaml"
@@ -262,12 +262,16 @@ class Bare:
 
 
 # --- per-tick costs of the _drive loop, measured in isolation -----------------------------------------------
-def per_call_us(fn: Callable[[], Any], n: int = 300) -> float:
+def per_call_us(fn: Callable[[], Any], n: int = 200, repeat: int = 5) -> float:
+    """Best of ``repeat`` means over ``n`` calls (the least disturbed by other load on the machine)."""
     fn()
-    t0 = time.perf_counter()
-    for _ in range(n):
-        fn()
-    return (time.perf_counter() - t0) / n * 1e6
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best * 1e6
 
 
 def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, float]:
@@ -277,18 +281,27 @@ def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, floa
     T1[:3, 3] += 0.05
     T1[:3, :3] = T1[:3, :3] @ np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
     q = scene.data.ctrl.copy()
-    nstep = round(settings.control_dt / scene.model.opt.timestep)
     trace_off = egtrial.Trace(scene, scene._asset, None)
     trace_on = egtrial.Trace(scene, scene._asset, 0.0)  # a frame on every call
     out = {
-        "interpolate_pose(min_jerk(s))": per_call_us(lambda: interpolate_pose(T0, T1, min_jerk(0.3))),
-        "scene.command": per_call_us(lambda: scene.command(T0, q)),
-        "trace.maybe_record (record off)": per_call_us(lambda: trace_off.maybe_record("x")),
-        "trace.maybe_record (record on, 1 frame)": per_call_us(lambda: trace_on.maybe_record("x")),
-        f"mj_step nstep={nstep} (parked, no contact)": per_call_us(
-            lambda: mujoco.mj_step(scene.model, scene.data, nstep=nstep)
-        ),
+        "interpolate_pose": per_call_us(lambda: interpolate_pose(T0, T1, min_jerk(0.3))),
+        "command": per_call_us(lambda: scene.command(T0, q)),
+        "record_off": per_call_us(lambda: trace_off.maybe_record("x")),
+        "record_on": per_call_us(lambda: trace_on.maybe_record("x")),
     }
+    # The whole _drive loop with stepping switched off: its pure-Python cost per tick.
+    ticks = 100
+    scene.step = lambda seconds: None
+    try:
+        paths = {"drive_slerp": lambda s: interpolate_pose(T0, T1, min_jerk(s)), "drive_fixed": lambda s: T1}
+        for key, pose_at in paths.items():
+
+            def drive(pose_at=pose_at):
+                egtrial._drive(scene, ticks * settings.control_dt, settings, pose_at, lambda s: q, trace_off, "x")
+
+            out[key] = per_call_us(drive, n=1) / ticks
+    finally:
+        del scene.step
     mujoco.mj_resetData(scene.model, scene.data)
     return out
 
@@ -340,10 +353,10 @@ def main(argv: list[str] | None = None) -> int:
         scene = next(v for k, v in ctx._cache.items() if k[0] == "scene")
         cap, again = capture_trial(ctx, scene, spec)
         same = (again.failure, again.details.get("sim_steps")) == (result.failure, result.details.get("sim_steps"))
-        if not same:
-            mismatches.append(f"{spec.object_name}#{spec.trial_index}")
         bare.use(scene.model)
         b = bare.replay(cap)
+        if not same or b["execute_steps"] != result.details.get("sim_steps", 0):
+            mismatches.append(f"{spec.object_name}#{spec.trial_index}")
         rows.append({"spec": spec, "result": result, "wall": wall, "probes": probes, "bare": b})
 
     # ---- report --------------------------------------------------------------------------------------------
@@ -405,10 +418,16 @@ def main(argv: list[str] | None = None) -> int:
         f"                without the per-object model rebuild + renderer creation "
         f"({len(rebuilt)}/{n} trials): {ratio_steady:.2f}"
     )
+    cloud_work = probe["observe_points"] - probe["renderer_create"] - probe["render"] + probe["normals"] + probe["fps"]
+    print(
+        f"                and also without the point-cloud work (mask, normals, FPS): "
+        f"{(sim_egb - one_off - cloud_work) / sim_bare:.2f}"
+    )
     print()
     print("where the extra time goes (mean ms per trial)")
     settle_other = egb["settle"] - probe["load_object"] - bar["settle"]
     obs_post = probe["observe_points"] - probe["renderer_create"] - probe["render"]
+    fps_ran = sum(1 for r in rows if r["probes"].points_seen > settings.cloud_points)
     obs_other = egb["observe"] - probe["observe_points"] - probe["normals"] - probe["fps"]
     lines = [
         ("settle: load_object, object changed (recompile)", sum(r["probes"].s["load_object"] for r in rebuilt)),
@@ -421,7 +440,7 @@ def main(argv: list[str] | None = None) -> int:
         ("observe: two renders, egbench minus bare", probe["render"] - bar["observe"]),
         ("observe: mask + back-projection", obs_post),
         ("observe: estimate_normals (k-d tree + PCA)", probe["normals"]),
-        ("observe: farthest_point_sampling", probe["fps"]),
+        (f"observe: farthest_point_sampling (ran {fps_ran}/{n})", probe["fps"]),
         ("observe: subsample and rest", obs_other),
         ("execute: Python per tick in _drive (+ checks)", egb["execute"] - bar["execute"]),
     ]
@@ -436,21 +455,43 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  egbench adds {per_tick:.0f} µs/tick ({executed}/{n} trials reached execute)")
     print()
     assert scene is not None
+    tick = tick_costs(scene, settings)
+    dt = settings.control_dt
+    all_ticks = exec_calls / max(executed, 1)
+    slerp_ticks = round(settings.approach_s / dt) + round(settings.lift_s / dt)
+    frames = round(all_ticks * dt / settings.record_dt)
     print("per-call cost of the _drive loop's pieces, in isolation (µs)")
-    for label, us in tick_costs(scene, settings).items():
-        print(f"  {label:<48}{us:9.1f}")
-    frames = round(
-        (settings.approach_s + settings.close_s + settings.squeeze_s + settings.lift_s + settings.hold_s)
-        / settings.record_dt
+    print(f"  {'interpolate_pose (scipy Slerp built per call)':<48}{tick['interpolate_pose']:9.1f}")
+    print(f"  {'scene.command (matmul + scipy quat_wxyz)':<48}{tick['command']:9.1f}")
+    print(f"  {'trace.maybe_record, record off':<48}{tick['record_off']:9.1f}")
+    print(f"  {'trace.maybe_record, record on (per frame)':<48}{tick['record_on']:9.1f}")
+    print(f"  {'_drive tick without mj_step, approach/lift':<48}{tick['drive_slerp']:9.1f}")
+    print(f"  {'_drive tick without mj_step, fixed pose':<48}{tick['drive_fixed']:9.1f}")
+    estimate = slerp_ticks * tick["drive_slerp"] + (all_ticks - slerp_ticks) * tick["drive_fixed"]
+    measured = (egb["execute"] - bar["execute"]) / max(executed, 1)
+    print(
+        f"  → {slerp_ticks} approach/lift + {all_ticks - slerp_ticks:.0f} other ticks ≈ {estimate / 1e3:.1f} ms "
+        f"of Python per executed trial; measured extra {measured * 1e3:.1f} ms"
     )
-    print(f"  (with recording on, a trial records ~{frames} frames at record_dt={settings.record_dt}s)")
+    print(
+        f"    (the rest, {(measured - estimate / 1e6) * 1e3:.1f} ms: mj_step slower between Python ticks, "
+        "contact checks, noise)"
+    )
+    print(
+        f"  → with recording on (the CLI default) add ~{frames} frames x {tick['record_on']:.0f} µs "
+        f"≈ {frames * tick['record_on'] / 1e3:.1f} ms per executed trial"
+    )
     print()
     err = max(r["bare"]["replay_qpos_err"] for r in rows)
     pix = [(r["probes"].points_seen, r["bare"]["object_pixels"]) for r in rows]
     print(
         f"checks: bare replay reproduces the trajectory (max |Δqpos| at the end {err:.1e}); "
         f"object pixels egbench/bare {pix}; "
-        + ("capture pass reproduced every timed trial" if not mismatches else f"capture DIFFERED for {mismatches}")
+        + (
+            "capture pass reproduced every timed trial, execute steps = details['sim_steps']"
+            if not mismatches
+            else f"capture DIFFERED for {mismatches}"
+        )
     )
     bare.close()
     return 0

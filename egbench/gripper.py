@@ -323,26 +323,27 @@ class Gripper:
             frames[j.child] = T
         return frames
 
-    def fingertips_palm(self, actuators: np.ndarray) -> np.ndarray:
-        """Fingertip positions in the palm frame: (B, A) → (B, N, 3)."""
+    def fingertip_frames_palm(self, actuators: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fingertip positions and unit pad normals (the way each pad pushes) in the palm frame, from one
+        forward-kinematics pass: (B, A) → ((B, N, 3), (B, N, 3))."""
         frames = self.link_transforms(actuators)
         T_root_palm = invert(self.T_palm_root)
-        tips = []
+        R, t = T_root_palm[:3, :3], T_root_palm[:3, 3]
+        tips, normals = [], []
         for f in self.spec.fingers:
             T = frames[f.link]
-            p_root = T[:, :3, :3] @ np.array(f.tip) + T[:, :3, 3]
-            tips.append(p_root @ T_root_palm[:3, :3].T + T_root_palm[:3, 3])
-        return np.stack(tips, axis=1)
+            tips.append((T[:, :3, :3] @ np.array(f.tip) + T[:, :3, 3]) @ R.T + t)
+            n = np.array(f.pad_normal, float)
+            normals.append((T[:, :3, :3] @ (n / np.linalg.norm(n))) @ R.T)
+        return np.stack(tips, axis=1), np.stack(normals, axis=1)
+
+    def fingertips_palm(self, actuators: np.ndarray) -> np.ndarray:
+        """Fingertip positions in the palm frame: (B, A) → (B, N, 3)."""
+        return self.fingertip_frames_palm(actuators)[0]
 
     def fingertip_normals_palm(self, actuators: np.ndarray) -> np.ndarray:
-        """Unit pad normals (the direction each pad pushes) in the palm frame: (B, A) → (B, N, 3)."""
-        frames = self.link_transforms(actuators)
-        R_root_palm = invert(self.T_palm_root)[:3, :3]
-        normals = []
-        for f in self.spec.fingers:
-            n = np.array(f.pad_normal, float)
-            normals.append((frames[f.link][:, :3, :3] @ (n / np.linalg.norm(n))) @ R_root_palm.T)
-        return np.stack(normals, axis=1)
+        """Unit pad normals in the palm frame: (B, A) → (B, N, 3)."""
+        return self.fingertip_frames_palm(actuators)[1]
 
     def finger_links(self) -> list[list[str]]:
         """Links of each finger: the chain from its tip link up to the first link another finger shares."""

@@ -6,6 +6,7 @@ subprocesses that put that directory on PYTHONPATH, exactly as a user's separate
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import sqlite3
@@ -71,6 +72,12 @@ def test_plugins_lists_the_example_distribution(site: Path, tmp_path: Path) -> N
         assert " ok " in rows[0], rows[0]
 
 
+def test_shipped_example_suite_validates(site: Path, tmp_path: Path) -> None:
+    proc = _run([*EGBENCH, "validate", str(EXAMPLE / "suite.yaml")], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "ok, 12 trials" in proc.stdout
+
+
 def test_suite_runs_with_the_example_plugins(site: Path, tmp_path: Path) -> None:
     suite = tmp_path / "example.yaml"
     suite.write_text(
@@ -94,13 +101,15 @@ def test_suite_runs_with_the_example_plugins(site: Path, tmp_path: Path) -> None
     assert proc.returncode == 0, proc.stdout + proc.stderr
     db = sqlite3.connect(out / "results.sqlite")
     try:
-        rows = db.execute("SELECT generator, object_set, failure FROM trials").fetchall()
+        rows = db.execute("SELECT generator, object_set, payload_json FROM trials").fetchall()
     finally:
         db.close()
     assert len(rows) == 1, rows
-    generator, object_set, failure = rows[0]
+    generator, object_set, payload = rows[0]
     assert (generator, object_set) == ("antipodal_example", "cubes_example")
-    assert failure is None or not failure.startswith("error:"), failure
+    # Success is not required, but the example's own code must not have raised during the trial.
+    details = json.loads(payload)["details"]
+    assert "egbench_example" not in details.get("traceback", ""), details["traceback"]
 
 
 def test_generator_is_deterministic_and_fits_every_gripper(site: Path, tmp_path: Path) -> None:
@@ -110,6 +119,7 @@ def test_generator_is_deterministic_and_fits_every_gripper(site: Path, tmp_path:
         from egbench.pointcloud import sample_surface
         from egbench.registry import Registry
         from egbench.runner import resolve_gripper
+        from egbench.types import ObjectCloud
 
         registry = Registry.default()
         cubes = registry.get("object_sets", "cubes_example")
@@ -118,8 +128,7 @@ def test_generator_is_deterministic_and_fits_every_gripper(site: Path, tmp_path:
         asset = objects.load("cube_001")
         assert objects.load("cube_001").extents.tolist() == asset.extents.tolist()
         points, normals = sample_surface(asset.vertices, asset.faces, 1024, np.random.default_rng(0))
-        cloud_cls = __import__("egbench.types", fromlist=["ObjectCloud"]).ObjectCloud
-        cloud = cloud_cls(points=points, normals=normals)
+        cloud = ObjectCloud(points=points, normals=normals)
 
         cls = registry.get("contact_generators", "antipodal_example")
         generator = cls(cls.Config(candidates=64, top_k=5))

@@ -69,11 +69,11 @@ def test_schema_error_names_file_line_and_field(tmp_path):
 def test_unknown_joint_or_link_is_named(tmp_path):
     folder = _copy(tmp_path)
     _edit(folder, lambda s: s["couplings"][0].update(joint="no_such_joint"))
-    with pytest.raises(ConfigError, match="couplings.0.joint: no movable joint 'no_such_joint'"):
+    with pytest.raises(ConfigError, match=r"couplings.0.joint: no movable joint 'no_such_joint'"):
         Gripper.load(folder)
     folder = _copy(tmp_path / "b")
     _edit(folder, lambda s: s["fingers"][1].update(link="ghost"))
-    with pytest.raises(ConfigError, match="fingers.1.link: no link 'ghost'"):
+    with pytest.raises(ConfigError, match=r"fingers.1.link: no link 'ghost'"):
         Gripper.load(folder)
 
 

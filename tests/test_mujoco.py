@@ -73,11 +73,17 @@ def _one_spec(tmp_path, registry, **fields):
 def test_one_full_trial_end_to_end_with_recording(tmp_path, registry):
     from egbench.runner import WorkerContext
 
-    spec = _one_spec(tmp_path, registry, object_sets=[{"name": "primitives", "count": 1,
-                                                       "options": {"shapes": ["cylinder"]}}])
+    spec = _one_spec(
+        tmp_path, registry, object_sets=[{"name": "primitives", "count": 1, "options": {"shapes": ["cylinder"]}}]
+    )
     result = WorkerContext(registry).run(spec, tmp_path, record=True)
     assert result.failure is None or result.failure in {
-        "ik_unreachable", "collision_on_approach", "no_contact", "slipped", "sim_unstable", "generator_empty"
+        "ik_unreachable",
+        "collision_on_approach",
+        "no_contact",
+        "slipped",
+        "sim_unstable",
+        "generator_empty",
     }, result.details
     assert set(result.timings_s) >= {"settle", "observe", "propose", "ik"}
     assert result.backend["backend"] == "mujoco" and result.backend["timestep"] == pytest.approx(0.002)
@@ -95,8 +101,9 @@ def test_parallel_jaw_lifts_some_primitive(tmp_path, registry):
     from egbench.runner import WorkerContext
     from egbench.suite import expand, load_suite
 
-    path = write_suite(tmp_path / "p.yaml", seed=0, object_sets=[{"name": "primitives", "count": 5}],
-                       trials_per_object=1)
+    path = write_suite(
+        tmp_path / "p.yaml", seed=0, object_sets=[{"name": "primitives", "count": 5}], trials_per_object=1
+    )
     context = WorkerContext(registry)
     results = [context.run(s, None, record=False) for s in expand(load_suite(path), registry)]
     assert any(r.success for r in results), [(r.spec.object_name, r.failure, r.details) for r in results]

@@ -43,8 +43,18 @@ def test_second_run_skips_finished_trials(tmp_path, registry):
 def test_killed_run_resumes_without_losing_finished_trials(tmp_path):
     suite = write_suite(tmp_path / "s.yaml", object_sets=[{"name": "primitives", "count": 3}])
     out = tmp_path / "out"
-    cmd = [sys.executable, "-c", "from egbench.cli import main; main()", "run", str(suite), "--out", str(out),
-           "--no-record", "--workers", "1"]
+    cmd = [
+        sys.executable,
+        "-c",
+        "from egbench.cli import main; main()",
+        "run",
+        str(suite),
+        "--out",
+        str(out),
+        "--no-record",
+        "--workers",
+        "1",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
@@ -67,8 +77,11 @@ def test_a_failing_trial_is_stored_as_an_error_and_the_suite_goes_on(tmp_path, r
     bad_gripper = tmp_path / "broken_jaw"
     bad_gripper.mkdir()
     (bad_gripper / "gripper.yaml").write_text("name: broken_jaw\ndescription: missing.urdf\n")
-    suite = write_suite(tmp_path / "s.yaml", grippers=[{"name": "broken_jaw", "path": str(bad_gripper)},
-                                                        "parallel_jaw"], trials_per_object=1)
+    suite = write_suite(
+        tmp_path / "s.yaml",
+        grippers=[{"name": "broken_jaw", "path": str(bad_gripper)}, "parallel_jaw"],
+        trials_per_object=1,
+    )
     summary = run_suite(load_suite(suite), tmp_path / "out", registry, record=False)
     assert summary.ran == 4
     store = ResultStore(tmp_path / "out", create=False)

@@ -66,7 +66,7 @@ def test_plugin_options_are_checked_against_the_plugins_config(tmp_path, registr
 
 def test_protocol_overrides_are_closed(tmp_path, registry):
     path = write_suite(tmp_path / "s.yaml", overrides={"hold_seconds": 5})
-    with pytest.raises(ConfigError, match="overrides.hold_seconds: Extra inputs"):
+    with pytest.raises(ConfigError, match=r"overrides.hold_seconds: Extra inputs"):
         expand(load_suite(path), registry)
 
 

@@ -4,6 +4,7 @@
    assignment of contacts to fingers (a KD-tree over signatures).
 2. Rigid alignment (Kabsch) of each row to the contacts, with the palm placed along the contact-plane normal away
    from the object ("palm facing the contact plane"), which also fixes the free rotation of two-finger sets.
+   Aligned candidates are ranked by fit, pad orientation and whether the palm clears the object and the table.
 3. Local refinement of wrist pose and actuators against the kinematic model (bounded least squares).
 The plan reports the per-finger residual; past ``tolerance`` it is marked unreachable.
 """
@@ -27,11 +28,12 @@ from egbench.workspace import workspace_index
 class AnalyticConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     workspace_rows: int = Field(4096, ge=16)
-    neighbours: int = Field(6, ge=1, description="workspace rows tried per finger assignment")
+    neighbours: int = Field(24, ge=1, description="workspace rows aligned per finger assignment")
     refine: int = Field(3, ge=1, description="best aligned candidates refined by least squares")
     tolerance: float = Field(0.01, gt=0, description="largest per-finger residual of a reachable plan (m)")
-    palm_clearance: float = Field(0.005, ge=0, description="object points must stay this far in front of the palm (m)")
-    approach_weight: float = Field(0.02, ge=0, description="pull of the palm normal towards the contact normal (m)")
+    palm_clearance: float = Field(0.005, ge=0, description="object points must stay this far in front of the palm")
+    table_clearance: float = Field(0.01, ge=0, description="lowest height of the palm origin above the table (m)")
+    approach_weight: float = Field(0.02, ge=0, description="pull of the approach axis onto the plane normal (m)")
     normal_weight: float = Field(0.02, ge=0, description="pull of each pad normal against the surface normal (m)")
     max_pad_angle_deg: float = Field(60.0, gt=0, le=180, description="largest pad/surface misalignment reachable")
 
@@ -64,57 +66,53 @@ class AnalyticIKSolver:
         cfg = self.config
         index = workspace_index(gripper, cfg.workspace_rows)
         tips, pads, actuators = index.tips_palm, index.pads_palm, index.actuators
-        centre = cloud.points.mean(axis=0)
-        n_world = contact_plane_normal(contacts.points, centre)
+        n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
         approach_palm = gripper.approach_palm
 
         aligned = []
         for perm in itertools.permutations(range(gripper.n_fingers)):
-            target = contacts.points[list(perm)]
-            outward = contacts.normals[list(perm)]
+            order = list(perm)
+            target, outward = contacts.points[order], contacts.normals[order]
             _, rows = index.tree.query(index.signature(target), k=min(cfg.neighbours, len(tips)))
             for row in np.atleast_1d(rows):
-                row_tips = tips[row]
-                height = float(approach_palm @ row_tips.mean(axis=0))
-                source = np.vstack([row_tips, np.zeros(3)])
+                height = float(approach_palm @ tips[row].mean(axis=0))
+                source = np.vstack([tips[row], np.zeros(3)])
                 goal = np.vstack([target, target.mean(axis=0) + n_world * height])
-                weights = np.r_[np.ones(len(target)), 0.5]
-                T = kabsch(source, goal, weights)
-                err = np.linalg.norm(apply(T, row_tips) - target, axis=1)
-                misfit = np.linalg.norm(pads[row] @ T[:3, :3].T + outward, axis=1)
-                aligned.append((float(err.max() + cfg.normal_weight * misfit.mean()), perm, row, T))
+                T = kabsch(source, goal, np.r_[np.ones(len(target)), 0.5])
+                fit = np.linalg.norm(apply(T, tips[row]) - target, axis=1).max()
+                misfit = np.linalg.norm(pads[row] @ T[:3, :3].T + outward, axis=1).mean()
+                score = fit + cfg.normal_weight * misfit + self._penalty(gripper, T, cloud)
+                aligned.append((float(score), order, row, T))
         aligned.sort(key=lambda c: c[0])
 
         best = None
-        for _, perm, row, T0 in aligned[: cfg.refine]:
-            target = contacts.points[list(perm)]
-            outward = contacts.normals[list(perm)]
+        for _, order, row, T0 in aligned[: cfg.refine]:
+            target, outward = contacts.points[order], contacts.normals[order]
             T, a = self._refine(gripper, target, outward, n_world, T0, actuators[row])
-            predicted = apply(T, gripper.fingertips_palm(a[None])[0])
+            tips_palm, pads_palm = gripper.fingertip_frames_palm(a[None])
+            predicted = apply(T, tips_palm[0])
             residual = np.linalg.norm(predicted - target, axis=1)
-            pad_world = gripper.fingertip_normals_palm(a[None])[0] @ T[:3, :3].T
-            cos_limit = np.cos(np.deg2rad(cfg.max_pad_angle_deg))
-            penalty = self._penalty(gripper, T, cloud) + float(np.any(-(pad_world * outward).sum(1) < cos_limit))
+            pad_alignment = -np.sum((pads_palm[0] @ T[:3, :3].T) * outward, axis=1)
+            misaligned = float(np.any(pad_alignment < np.cos(np.deg2rad(cfg.max_pad_angle_deg))))
+            penalty = self._penalty(gripper, T, cloud) + misaligned
             key = float(residual.max()) + penalty
             if best is None or key < best[0]:
-                best = (key, perm, T, a, predicted, residual, penalty)
-        _, perm, T, a, predicted, residual, penalty = best
-        approach_world = T[:3, :3] @ approach_palm
+                best = (key, order, T, a, predicted, residual, penalty)
+        _, order, T, a, predicted, residual, penalty = best
         return GraspPlan(
             T_palm_world=T,
             actuators=a,
-            targets_world=contacts.points[list(perm)],
+            targets_world=contacts.points[order],
             predicted_tips_world=predicted,
             residual_per_finger=residual,
             reachable=bool(residual.max() <= cfg.tolerance and penalty == 0.0),
-            approach_world=approach_world,
+            approach_world=T[:3, :3] @ approach_palm,
             solve_time_s=time.perf_counter() - start,
         )
 
     def _refine(self, gripper: Gripper, target, outward, n_world, T0, a0):
         lo, hi = gripper.actuator_ranges.T
-        w = self.config.approach_weight
-        wn = self.config.normal_weight
+        w, wn = self.config.approach_weight, self.config.normal_weight
         approach_palm = gripper.approach_palm
 
         def unpack(x):
@@ -122,22 +120,21 @@ class AnalyticIKSolver:
 
         def residuals(x):
             T, a = unpack(x)
-            tips = apply(T, gripper.fingertips_palm(a[None])[0])
-            pads = gripper.fingertip_normals_palm(a[None])[0] @ T[:3, :3].T
-            facing = T[:3, :3] @ approach_palm + n_world  # approach should point against the plane normal
+            tips_palm, pads_palm = gripper.fingertip_frames_palm(a[None])
+            tips = apply(T, tips_palm[0])
+            pads = pads_palm[0] @ T[:3, :3].T
+            facing = T[:3, :3] @ approach_palm + n_world  # the approach axis points against the plane normal
             return np.concatenate([(tips - target).ravel(), wn * (pads + outward).ravel(), w * facing])
 
         x0 = np.concatenate([Rotation.from_matrix(T0[:3, :3]).as_rotvec(), T0[:3, 3], np.clip(a0, lo, hi)])
         big = np.full(6, np.inf)
-        sol = least_squares(residuals, x0, bounds=(np.r_[-big, lo], np.r_[big, hi]), max_nfev=200, x_scale="jac")
+        sol = least_squares(residuals, x0, bounds=(np.r_[-big, lo], np.r_[big, hi]), max_nfev=60, x_scale="jac")
         return unpack(sol.x)
 
     def _penalty(self, gripper: Gripper, T_palm_world: np.ndarray, cloud: ObjectCloud) -> float:
-        """Positive when the palm would sit in the object or below the table, or approach from below."""
+        """Positive when the palm would sit in the object or near the table, or approach from below."""
+        cfg = self.config
         R, t = T_palm_world[:3, :3], T_palm_world[:3, 3]
         approach = R @ gripper.approach_palm
-        behind = (cloud.points - t) @ approach < self.config.palm_clearance
-        penalty = 1.0 * float(behind.any())
-        penalty += 1.0 * float(t[2] < 0.01)
-        penalty += 1.0 * float(approach[2] > 0.2)
-        return penalty
+        in_object = bool(np.any((cloud.points - t) @ approach < cfg.palm_clearance))
+        return float(in_object) + float(t[2] < cfg.table_clearance) + float(approach[2] > 0.2)

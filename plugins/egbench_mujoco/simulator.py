@@ -22,7 +22,7 @@ class MujocoConfig(BaseModel):
     timestep: float = Field(0.002, gt=0, le=0.01)
     impratio: float = Field(10.0, ge=1, description="friction-to-normal impedance ratio (less slip)")
     cone: str = Field("elliptic", pattern="^(elliptic|pyramidal)$")
-    noslip_iterations: int = Field(0, ge=0)
+    noslip_iterations: int = Field(3, ge=0, description="extra solver passes that stop slow slip in the hold")
     weld_solref: float = Field(0.004, gt=0, description="time constant of the wrist weld (s)")
     joint_damping: float = Field(0.05, ge=0)
 

@@ -13,7 +13,7 @@ from egbench.workspace import workspace_index
 
 class RandomConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-    candidates: int = Field(4096, ge=1, description="random N-tuples drawn per observation")
+    candidates: int = Field(32768, ge=1, description="random N-tuples drawn per observation")
     top_k: int = Field(20, ge=1, description="how many ranked sets are returned")
     min_separation: float = Field(0.01, ge=0, description="smallest distance between two contacts (m)")
     span_filter: bool = Field(True, description="drop tuples wider than the gripper's fingertip workspace")
