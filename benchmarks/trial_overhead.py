@@ -41,7 +41,7 @@ import mujoco
 import numpy as np
 
 import egbench.trial as egtrial
-from egbench.geometry import interpolate_pose, min_jerk
+from egbench.geometry import interpolate_poses
 from egbench.protocol import ProtocolSettings
 from egbench.registry import Registry
 from egbench.runner import WorkerContext
@@ -283,23 +283,28 @@ def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, floa
     q = scene.data.ctrl.copy()
     trace_off = egtrial.Trace(scene, scene._asset, None)
     trace_on = egtrial.Trace(scene, scene._asset, 0.0)  # a frame on every call
+    fractions = egtrial._fractions(settings.approach_s, settings)
     out = {
-        "interpolate_pose": per_call_us(lambda: interpolate_pose(T0, T1, min_jerk(0.3))),
+        "interpolate_pose": per_call_us(lambda: interpolate_poses(T0, T1, fractions)) / len(fractions),
         "command": per_call_us(lambda: scene.command(T0, q)),
         "record_off": per_call_us(lambda: trace_off.maybe_record("x")),
         "record_on": per_call_us(lambda: trace_on.maybe_record("x")),
     }
-    # The whole _drive loop with stepping switched off: its pure-Python cost per tick.
+    # The whole tick loop with stepping switched off: its pure-Python cost per tick.
     ticks = 100
+    duration = ticks * settings.control_dt
+    path = interpolate_poses(T0, T1, np.linspace(0, 1, ticks))
     scene.step = lambda seconds: None
     try:
-        paths = {"drive_slerp": lambda s: interpolate_pose(T0, T1, min_jerk(s)), "drive_fixed": lambda s: T1}
-        for key, pose_at in paths.items():
-
-            def drive(pose_at=pose_at):
-                egtrial._drive(scene, ticks * settings.control_dt, settings, pose_at, lambda s: q, trace_off, "x")
-
-            out[key] = per_call_us(drive, n=1) / ticks
+        out["drive_slerp"] = (
+            per_call_us(lambda: egtrial._ramp(scene, duration, settings, path, None, trace_off, "x", (T1, q)), n=1)
+            / ticks
+        )
+        # A segment where nothing changes is one command and one step call.
+        out["drive_fixed"] = (
+            per_call_us(lambda: egtrial._ramp(scene, duration, settings, None, None, trace_off, "x", (T1, q)), n=1)
+            / ticks
+        )
     finally:
         del scene.step
     mujoco.mj_resetData(scene.model, scene.data)
@@ -442,7 +447,7 @@ def main(argv: list[str] | None = None) -> int:
         ("observe: estimate_normals (k-d tree + PCA)", probe["normals"]),
         (f"observe: farthest_point_sampling (ran {fps_ran}/{n})", probe["fps"]),
         ("observe: subsample and rest", obs_other),
-        ("execute: Python per tick in _drive (+ checks)", egb["execute"] - bar["execute"]),
+        ("execute: Python per tick in _ramp (+ checks)", egb["execute"] - bar["execute"]),
     ]
     for label, seconds in lines:
         print(f"  {label:<48}{ms(seconds / n)}")
@@ -460,13 +465,13 @@ def main(argv: list[str] | None = None) -> int:
     all_ticks = exec_calls / max(executed, 1)
     slerp_ticks = round(settings.approach_s / dt) + round(settings.lift_s / dt)
     frames = round(all_ticks * dt / settings.record_dt)
-    print("per-call cost of the _drive loop's pieces, in isolation (µs)")
-    print(f"  {'interpolate_pose (scipy Slerp built per call)':<48}{tick['interpolate_pose']:9.1f}")
-    print(f"  {'scene.command (matmul + scipy quat_wxyz)':<48}{tick['command']:9.1f}")
+    print("per-call cost of the tick loop's pieces, in isolation (µs)")
+    print(f"  {'interpolate_pose (batched Slerp, per pose)':<48}{tick['interpolate_pose']:9.1f}")
+    print(f"  {'scene.command (matmul + mju_mat2Quat)':<48}{tick['command']:9.1f}")
     print(f"  {'trace.maybe_record, record off':<48}{tick['record_off']:9.1f}")
     print(f"  {'trace.maybe_record, record on (per frame)':<48}{tick['record_on']:9.1f}")
-    print(f"  {'_drive tick without mj_step, approach/lift':<48}{tick['drive_slerp']:9.1f}")
-    print(f"  {'_drive tick without mj_step, fixed pose':<48}{tick['drive_fixed']:9.1f}")
+    print(f"  {'_ramp tick without mj_step, approach/lift':<48}{tick['drive_slerp']:9.1f}")
+    print(f"  {'_ramp tick without mj_step, fixed segment':<48}{tick['drive_fixed']:9.1f}")
     estimate = slerp_ticks * tick["drive_slerp"] + (all_ticks - slerp_ticks) * tick["drive_fixed"]
     measured = (egb["execute"] - bar["execute"]) / max(executed, 1)
     print(

@@ -81,16 +81,20 @@ def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(3) + K + K @ K / (1 + c)
 
 
-def interpolate_pose(T0: np.ndarray, T1: np.ndarray, s: float) -> np.ndarray:
-    """Pose at fraction s ∈ [0, 1] between two poses: linear in position, slerp in rotation."""
+def interpolate_poses(T0: np.ndarray, T1: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Poses at fractions s ∈ [0, 1] between two poses: linear in position, slerp in rotation → (K, 4, 4)."""
     from scipy.spatial.transform import Slerp
 
+    s = np.asarray(s, float)
     rots = Rotation.from_matrix(np.stack([T0[:3, :3], T1[:3, :3]]))
-    R = Slerp([0.0, 1.0], rots)([s]).as_matrix()[0]
-    return make_transform(R, (1 - s) * T0[:3, 3] + s * T1[:3, 3])
+    out = np.zeros((len(s), 4, 4))
+    out[:, :3, :3] = Slerp([0.0, 1.0], rots)(s).as_matrix()
+    out[:, :3, 3] = (1 - s)[:, None] * T0[:3, 3] + s[:, None] * T1[:3, 3]
+    out[:, 3, 3] = 1.0
+    return out
 
 
-def min_jerk(s: float) -> float:
-    """Minimum-jerk time scaling: smooth start and stop (light linkages open up under a step)."""
-    s = min(max(s, 0.0), 1.0)
+def min_jerk(s):
+    """Minimum-jerk time scaling of s ∈ [0, 1]: smooth start and stop (light linkages open up under a step)."""
+    s = np.clip(s, 0.0, 1.0)
     return 10 * s**3 - 15 * s**4 + 6 * s**5

@@ -14,31 +14,47 @@ def farthest_point_sampling(points: np.ndarray, m: int, rng: np.random.Generator
         # Fewer points than asked: keep them all, repeating some so the cloud always has m points.
         extra = rng.choice(n, size=m - n, replace=True) if m > n else np.zeros(0, int)
         return np.concatenate([np.arange(n), extra])
+    # Coordinates as three contiguous columns: each step is a few fused passes over memory, not an (n, 3) temporary.
+    x, y, z = np.ascontiguousarray(np.asarray(points, float).T)
     chosen = np.empty(m, dtype=int)
     chosen[0] = rng.integers(n)
-    dist = np.sum((points - points[chosen[0]]) ** 2, axis=1)
-    for i in range(1, m):
-        chosen[i] = int(np.argmax(dist))
-        np.minimum(dist, np.sum((points - points[chosen[i]]) ** 2, axis=1), out=dist)
+    dist = np.full(n, np.inf)
+    step = np.empty(n)
+    for i in range(m):
+        if i:
+            chosen[i] = int(dist.argmax())
+        c = chosen[i]
+        np.subtract(x, x[c], out=step)
+        np.square(step, out=step)
+        d = step.copy()
+        np.subtract(y, y[c], out=step)
+        d += np.square(step, out=step)
+        np.subtract(z, z[c], out=step)
+        d += np.square(step, out=step)
+        np.minimum(dist, d, out=dist)
     return chosen
 
 
-def estimate_normals(points: np.ndarray, k: int = 16, viewpoint: np.ndarray | None = None) -> np.ndarray:
+def estimate_normals(
+    points: np.ndarray, k: int = 16, viewpoint: np.ndarray | None = None, at: np.ndarray | None = None
+) -> np.ndarray:
     """Unit normals by PCA over the k nearest neighbours, oriented towards the viewpoint.
 
-    A camera sees only surfaces facing it, so orienting towards the camera gives outward normals.
+    ``at`` (indices) limits the work to some points while their neighbours still come from the whole cloud. A
+    camera sees only surfaces facing it, so orienting towards the camera gives outward normals.
     """
     from scipy.spatial import cKDTree
 
     k = min(k, len(points))
-    _, idx = cKDTree(points).query(points, k=k)
+    query = points if at is None else points[at]
+    _, idx = cKDTree(points).query(query, k=k)
     neighbours = points[idx]  # (M, k, 3)
     centred = neighbours - neighbours.mean(axis=1, keepdims=True)
     cov = np.einsum("mki,mkj->mij", centred, centred)
     _, vecs = np.linalg.eigh(cov)
     normals = vecs[:, :, 0]  # eigenvector of the smallest eigenvalue
     if viewpoint is not None:
-        flip = np.einsum("mi,mi->m", normals, viewpoint - points) < 0
+        flip = np.einsum("mi,mi->m", normals, viewpoint - query) < 0
         normals[flip] *= -1
     return normals / np.linalg.norm(normals, axis=1, keepdims=True)
 

@@ -6,14 +6,13 @@ settle → observe → propose → IK → execute (pre-grasp, approach, close, l
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from egbench.geometry import interpolate_pose, make_transform, min_jerk
+from egbench.geometry import interpolate_poses, make_transform, min_jerk
 from egbench.gripper import Gripper
 from egbench.pointcloud import estimate_normals, farthest_point_sampling
 from egbench.protocol import ProtocolSettings
@@ -51,7 +50,8 @@ def random_object_pose(asset: ObjectAsset, settings: ProtocolSettings, rng: np.r
 
 
 def lowest_point(asset: ObjectAsset, T_object_world: np.ndarray) -> float:
-    return float((asset.vertices @ T_object_world[:3, :3].T)[:, 2].min() + T_object_world[2, 3])
+    """Height of the object's lowest point above the table (its convex hull's lowest vertex)."""
+    return float((asset.hull_vertices @ T_object_world[2, :3]).min() + T_object_world[2, 3])
 
 
 def settle(scene: Scene, settings: ProtocolSettings) -> None:
@@ -70,9 +70,9 @@ def observe(scene: Scene, settings: ProtocolSettings, rng: np.random.Generator) 
         points = points[rng.choice(len(points), 4 * settings.cloud_points, replace=False)]
     if len(points) < 16:
         return ObjectCloud(points=np.zeros((0, 3)), normals=np.zeros((0, 3)))
-    normals = estimate_normals(points, k=16, viewpoint=camera)
     keep = farthest_point_sampling(points, settings.cloud_points, rng)
-    return ObjectCloud(points=points[keep], normals=normals[keep])
+    normals = estimate_normals(points, k=16, viewpoint=camera, at=keep)
+    return ObjectCloud(points=points[keep], normals=normals)
 
 
 class Trace:
@@ -101,27 +101,47 @@ class Trace:
         )
 
 
-def _drive(
+def _ramp(
     scene: Scene,
     duration: float,
     settings: ProtocolSettings,
-    pose_at: Callable[[float], np.ndarray],
-    joints_at: Callable[[float], np.ndarray],
+    poses: np.ndarray | None,
+    joints: np.ndarray | None,
     trace: Trace,
     phase: str,
+    fixed: tuple[np.ndarray, np.ndarray],
 ) -> None:
-    """Command wrist and joints along a path parametrised by s ∈ [0, 1] over ``duration`` seconds."""
+    """Command wrist poses (K, 4, 4) and joint targets (K, J) tick by tick over ``duration`` seconds.
+
+    ``None`` for either keeps ``fixed``'s value. A segment where nothing changes is one command and one step
+    per recorded frame.
+    """
     ticks = max(1, round(duration / settings.control_dt))
-    for k in range(1, ticks + 1):
-        s = k / ticks
-        scene.command(pose_at(s), joints_at(s))
+    if poses is None and joints is None:
+        scene.command(*fixed)
+        chunk = trace.period if trace.period is not None else duration
+        elapsed = 0.0
+        while elapsed < duration - 1e-9:
+            dt = min(chunk, duration - elapsed)
+            scene.step(dt)
+            elapsed += dt
+            trace.maybe_record(phase)
+        return
+    for k in range(ticks):
+        scene.command(fixed[0] if poses is None else poses[k], fixed[1] if joints is None else joints[k])
         scene.step(settings.control_dt)
         trace.maybe_record(phase)
+
+
+def _fractions(duration: float, settings: ProtocolSettings) -> np.ndarray:
+    ticks = max(1, round(duration / settings.control_dt))
+    return min_jerk(np.arange(1, ticks + 1) / ticks)
 
 
 def execute(
     scene: Scene, gripper: Gripper, asset: ObjectAsset, plan: GraspPlan, settings: ProtocolSettings, trace: Trace
 ) -> ExecutionOutcome:
+    """Pre-grasp → approach along the plan's approach axis → close a little past the plan → lift → hold."""
     T_grasp = plan.T_palm_world
     T_pre = T_grasp.copy()
     T_pre[:3, 3] -= plan.approach_world * settings.pregrasp_distance
@@ -134,56 +154,19 @@ def execute(
     scene.set_gripper(T_pre, q_open)
     T_obj0 = scene.object_pose()
     trace.maybe_record("pregrasp")
-    _drive(
-        scene,
-        settings.approach_s,
-        settings,
-        lambda s: interpolate_pose(T_pre, T_grasp, min_jerk(s)),
-        lambda s: q_open,
-        trace,
-        "approach",
-    )
+    approach = interpolate_poses(T_pre, T_grasp, _fractions(settings.approach_s, settings))
+    _ramp(scene, settings.approach_s, settings, approach, None, trace, "approach", (T_grasp, q_open))
     displacement = float(np.linalg.norm(scene.object_pose()[:3, 3] - T_obj0[:3, 3]))
-    _drive(
-        scene,
-        settings.close_s,
-        settings,
-        lambda s: T_grasp,
-        lambda s: q_open + min_jerk(s) * (q_close - q_open),
-        trace,
-        "close",
-    )
-    _drive(
-        scene,
-        max(settings.squeeze_s, settings.control_dt),
-        settings,
-        lambda s: T_grasp,
-        lambda s: q_close,
-        trace,
-        "squeeze",
-    )
+    closing = q_open + _fractions(settings.close_s, settings)[:, None] * (q_close - q_open)
+    _ramp(scene, settings.close_s, settings, None, closing, trace, "close", (T_grasp, q_close))
+    _ramp(scene, settings.squeeze_s, settings, None, None, trace, "squeeze", (T_grasp, q_close))
     touching_after_close = int(scene.fingers_touching_object().sum())
     achieved = scene.fingertips_world()
     unstable = scene.is_unstable()
     if not unstable:
-        _drive(
-            scene,
-            settings.lift_s,
-            settings,
-            lambda s: interpolate_pose(T_grasp, T_lifted, min_jerk(s)),
-            lambda s: q_close,
-            trace,
-            "lift",
-        )
-        _drive(
-            scene,
-            max(settings.hold_s, settings.control_dt),
-            settings,
-            lambda s: T_lifted,
-            lambda s: q_close,
-            trace,
-            "hold",
-        )
+        lift = interpolate_poses(T_grasp, T_lifted, _fractions(settings.lift_s, settings))
+        _ramp(scene, settings.lift_s, settings, lift, None, trace, "lift", (T_lifted, q_close))
+        _ramp(scene, settings.hold_s, settings, None, None, trace, "hold", (T_lifted, q_close))
         unstable = scene.is_unstable()
     return ExecutionOutcome(
         object_displacement_on_approach_m=displacement,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
 import json
 from typing import Any
 
@@ -43,6 +44,13 @@ class ObjectAsset:
     @property
     def extents(self) -> np.ndarray:
         return self.vertices.max(axis=0) - self.vertices.min(axis=0)
+
+    @functools.cached_property
+    def hull_vertices(self) -> np.ndarray:
+        """Vertices of the convex hull: enough for heights and extents, far fewer than the mesh's."""
+        from scipy.spatial import ConvexHull
+
+        return self.vertices[ConvexHull(self.vertices).vertices]
 
 
 @dataclasses.dataclass(frozen=True)

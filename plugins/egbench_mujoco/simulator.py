@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.errors import SimulatorUnavailableError
-from egbench.geometry import invert, make_transform, matrix_from_wxyz, quat_wxyz
+from egbench.geometry import invert, make_transform, quat_wxyz
 from egbench.gripper import Gripper
 from egbench.types import ObjectAsset
 from egbench_mujoco.gl import RENDER_FIX, choose_gl_backend
@@ -179,7 +179,7 @@ class MujocoScene:
     def command(self, T_palm_world: np.ndarray, joint_targets: np.ndarray) -> None:
         T_root = T_palm_world @ self._T_root_palm
         self.data.mocap_pos[self._mocap] = T_root[:3, 3]
-        self.data.mocap_quat[self._mocap] = quat_wxyz(T_root[:3, :3])
+        self._mj.mju_mat2Quat(self.data.mocap_quat[self._mocap], T_root[:3, :3].ravel())
         self.data.ctrl[:] = joint_targets
 
     def step(self, seconds: float) -> None:
@@ -239,10 +239,7 @@ class MujocoScene:
 
     def link_poses_world(self) -> dict[str, np.ndarray]:
         d = self.data
-        return {
-            name: make_transform(matrix_from_wxyz(d.xquat[b]), d.xpos[b].copy())
-            for name, b in self._gripper_bodies.items()
-        }
+        return {name: make_transform(d.xmat[b].reshape(3, 3), d.xpos[b]) for name, b in self._gripper_bodies.items()}
 
     def is_unstable(self) -> bool:
         d = self.data
