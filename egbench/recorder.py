@@ -75,7 +75,7 @@ def write_recording(
             rr.LineStrips3D(
                 [np.vstack([s.points, s.points[:1]]) for s in top],
                 radii=0.0008,
-                labels=[f"#{i} gqs {s.gqs:.2f}" for i, s in enumerate(top)],
+                labels=[f"#{i} score {s.score:.2f}" for i, s in enumerate(top)],
             ),
         )
     executed = result.get("executed")

@@ -56,21 +56,22 @@ class Registry:
         self._disabled = set(disabled)
         self._entry_points: dict[str, dict[str, md.EntryPoint]] = {g: {} for g in GROUPS}
         self.conflicts: list[str] = []
+        self._conflicting: set[tuple[str, str]] = set()
         group_by_value = {v: k for k, v in GROUPS.items()}
         for ep in entry_points:
             kind = group_by_value.get(ep.group)
             if kind is None or ep.name in self._disabled:
                 continue
             existing = self._entry_points[kind].get(ep.name)
-            if existing is not None and PluginInfo.from_entry_point(existing).distribution != (
-                PluginInfo.from_entry_point(ep).distribution
-            ):
-                self.conflicts.append(
-                    f"{kind} plugin {ep.name!r} is declared by both "
-                    f"{PluginInfo.from_entry_point(existing).distribution} and "
-                    f"{PluginInfo.from_entry_point(ep).distribution}"
-                )
-                continue
+            if existing is not None:
+                first, second = PluginInfo.from_entry_point(existing), PluginInfo.from_entry_point(ep)
+                if first.distribution != second.distribution:
+                    self.conflicts.append(
+                        f"{kind} plugin {ep.name!r} is declared by both {first.distribution} and "
+                        f"{second.distribution}; uninstall one of them"
+                    )
+                    self._conflicting.add((kind, ep.name))
+                continue  # the same distribution seen twice on sys.path: keep the first
             self._entry_points[kind][ep.name] = ep
         self._loaded: dict[tuple[str, str], Any] = {}
 
@@ -94,6 +95,8 @@ class Registry:
     def get(self, kind: str, name: str) -> Any:
         """Import and return the object an entry point names (a class, factory or gripper folder)."""
         key = (kind, name)
+        if key in self._conflicting:
+            raise PluginLoadError(next(c for c in self.conflicts if f"plugin {name!r}" in c and c.startswith(kind)))
         if key in self._loaded:
             return self._loaded[key]
         ep = self._entry_point(kind, name)

@@ -31,7 +31,13 @@ def resolve_gripper(registry: Registry, name: str, path: str | None = None) -> G
     if path is not None:
         return Gripper.load(Path(path).expanduser())
     folder = registry.get("grippers", name)
-    return Gripper.load(Path(str(folder)))
+    if not isinstance(folder, Path):
+        # Simulators need real files; a gripper inside a zipped install has none to give.
+        info = registry.info("grippers", name)
+        raise ConfigError(
+            f"gripper {name!r} from {info.distribution} is not a folder on disk ({folder!r}); install it unzipped"
+        )
+    return Gripper.load(folder)
 
 
 class WorkerContext:
@@ -53,6 +59,13 @@ class WorkerContext:
             return cls(config_cls.model_validate(options)) if config_cls else cls()
 
         return self._cached((kind, name, json.dumps(options, sort_keys=True)), build)
+
+    def close(self) -> None:
+        """Close every scene this process built (renderers hold GL contexts)."""
+        for key, value in list(self._cache.items()):
+            if key[0] == "scene":
+                value.close()
+        self._cache.clear()
 
     def gripper(self, spec: TrialSpec) -> Gripper:
         path = spec.plugin_options.get("gripper", {}).get("path")
@@ -109,7 +122,9 @@ class WorkerContext:
             )
             recording = str(path.relative_to(out_dir))
         outcome = result.get("outcome")
-        details = {k: result[k] for k in ("error", "traceback", "detail", "ik_residual_mm") if k in result}
+        details = {
+            k: result[k] for k in ("error", "traceback", "detail", "ik_residual_mm", "generator_score") if k in result
+        }
         if outcome is not None:
             details.update(
                 displacement_on_approach_m=outcome.object_displacement_on_approach_m,
@@ -141,8 +156,11 @@ _WORKER: WorkerContext | None = None
 
 
 def _worker_init() -> None:
+    import atexit
+
     global _WORKER
     _WORKER = WorkerContext()
+    atexit.register(_WORKER.close)
 
 
 def _worker_run(spec_json: str, out_dir: str | None, record: bool) -> TrialResult:
@@ -211,8 +229,11 @@ def run_suite(
     try:
         if workers <= 1 or len(todo) <= 1:
             context = WorkerContext(registry)
-            for spec in todo:
-                finished(context.run(spec, out_dir, record))
+            try:
+                for spec in todo:
+                    finished(context.run(spec, out_dir, record))
+            finally:
+                context.close()
         else:
             ctx = multiprocessing.get_context("spawn")
             with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init) as pool:

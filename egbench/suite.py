@@ -168,29 +168,37 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
         ("simulators", "simulators"),
         ("generators", "contact_generators"),
         ("ik_solvers", "ik_solvers"),
+        ("object_sets", "object_sets"),
     ):
         for i, ref in enumerate(getattr(suite, field)):
-            options[f"{kind}:{ref.name}"] = _check_options(loaded, registry, kind, field, i, ref)
+            try:
+                options[f"{field}:{i}"] = _check_options(loaded, registry, kind, field, i, ref)
+            except ConfigError as exc:
+                errors.append(str(exc))
+    if errors:
+        raise ConfigError("\n".join(errors))
 
     objects: list[tuple[str, str, dict[str, Any]]] = []
     for i, ref in enumerate(suite.object_sets):
-        resolved = _check_options(loaded, registry, "object_sets", "object_sets", i, ref)
+        resolved = options[f"object_sets:{i}"]
         names = select_objects(registry, ref, resolved, suite.seed, loaded.where("object_sets", i))
         objects += [(ref.name, name, resolved) for name in names]
 
     specs = []
-    for sim in suite.simulators:
+    for si, sim in enumerate(suite.simulators):
         for grip in suite.grippers:
-            for gen in suite.generators:
-                for ik in suite.ik_solvers:
+            for gi, gen in enumerate(suite.generators):
+                for ii, ik in enumerate(suite.ik_solvers):
                     for set_name, obj, set_options in objects:
                         for t in range(suite.trials_per_object):
                             plugin_options = {
-                                "simulator": options[f"simulators:{sim.name}"],
-                                "generator": options[f"contact_generators:{gen.name}"],
-                                "ik_solver": options[f"ik_solvers:{ik.name}"],
+                                "simulator": options[f"simulators:{si}"],
+                                "generator": options[f"generators:{gi}"],
+                                "ik_solver": options[f"ik_solvers:{ii}"],
                                 "object_set": set_options,
-                                "gripper": {"path": grip.path} if grip.path else {},
+                                "gripper": {"path": str((loaded.path.parent / Path(grip.path).expanduser()).resolve())}
+                                if grip.path
+                                else {},
                             }
                             specs.append(
                                 TrialSpec(

@@ -14,6 +14,7 @@ from scipy.spatial.transform import Rotation
 
 from egbench.geometry import interpolate_poses, make_transform, min_jerk
 from egbench.gripper import Gripper
+from egbench.metrics import cloud_frame, gqs
 from egbench.pointcloud import estimate_normals, farthest_point_sampling
 from egbench.protocol import ProtocolSettings
 from egbench.protocols import ContactGenerator, IKSolver, Scene
@@ -240,7 +241,9 @@ def run_trial(
         return {**out, "failure": FailureReason.GENERATOR_EMPTY}
     with _timed(timings, "ik"):
         contact_set, plan = plan_grasp(sets, gripper, ik, cloud, settings.ik_attempts)
-    out.update(executed=contact_set, plan=plan, gqs=contact_set.gqs)
+    centre, scale = cloud_frame(cloud.points)
+    executed_gqs = float(gqs(contact_set.points[None], contact_set.normals[None], centre, scale)[0])
+    out.update(executed=contact_set, plan=plan, gqs=executed_gqs, generator_score=contact_set.score)
     out["ik_residual_mm"] = float(plan.residual_per_finger.mean() * 1000)
     if not plan.reachable:
         return {**out, "failure": FailureReason.IK_UNREACHABLE}

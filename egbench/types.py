@@ -68,8 +68,7 @@ class ContactSet:
 
     points: np.ndarray  # (N, 3)
     normals: np.ndarray  # (N, 3)
-    score: float
-    gqs: float = float("nan")
+    score: float  # the generator's own ranking value; the harness computes GQS itself
 
 
 @dataclasses.dataclass(frozen=True)

@@ -91,6 +91,8 @@ def test_same_name_from_two_distributions_is_a_conflict(test_distribution):
     clash = clash._for(test_distribution[0].dist)
     registry = Registry([*builtin, clash])
     assert registry.conflicts and "random" in registry.conflicts[0]
+    with pytest.raises(PluginLoadError, match="declared by both egbench and egbench-testdist"):
+        registry.get("contact_generators", "random")
 
 
 def test_builtins_are_registered_like_third_party_plugins(registry):

@@ -86,3 +86,37 @@ def test_quickstart_suite_is_valid(registry):
     objects = {(s.object_set, s.object_name) for s in specs}
     assert len(objects) >= 5 and {s.gripper for s in specs} == {"barrett_bh8_280", "parallel_jaw"}
     assert all(s.trial_index < 2 for s in specs) and max(s.trial_index for s in specs) == 1
+
+
+def test_one_plugin_twice_with_different_options(tmp_path, registry):
+    generators = [
+        {"name": "random", "options": {"candidates": 100}},
+        {"name": "random", "options": {"candidates": 200}},
+    ]
+    specs = expand(load_suite(write_suite(tmp_path / "s.yaml", generators=generators)), registry)
+    assert len(specs) == 8 and len({s.trial_id for s in specs}) == 8
+    assert {s.plugin_options["generator"]["candidates"] for s in specs} == {100, 200}
+
+
+def test_all_option_errors_are_reported_together(tmp_path, registry):
+    path = write_suite(
+        tmp_path / "s.yaml",
+        generators=[{"name": "random", "options": {"top": 1}}],
+        ik_solvers=[{"name": "analytic", "options": {"tolerance": -1}}],
+    )
+    with pytest.raises(ConfigError) as exc:
+        expand(load_suite(path), registry)
+    message = str(exc.value)
+    assert "generators.0.options.top" in message and "ik_solvers.0.options.tolerance" in message
+
+
+def test_a_gripper_path_is_relative_to_the_suite_file(tmp_path, registry):
+    import shutil
+
+    from conftest import REPO
+
+    (tmp_path / "suites").mkdir()
+    shutil.copytree(REPO / "grippers" / "parallel_jaw", tmp_path / "my_jaw")
+    path = write_suite(tmp_path / "suites" / "s.yaml", grippers=[{"name": "my_jaw", "path": "../my_jaw"}])
+    spec = expand(load_suite(path), registry)[0]
+    assert spec.plugin_options["gripper"]["path"] == str(tmp_path / "my_jaw")

@@ -115,21 +115,37 @@ class AnalyticIKSolver:
         w, wn = self.config.approach_weight, self.config.normal_weight
         approach_palm = gripper.approach_palm
 
-        def unpack(x):
-            return make_transform(Rotation.from_rotvec(x[:3]).as_matrix(), x[3:6]), x[6:]
+        def residuals_batch(X: np.ndarray) -> np.ndarray:
+            """Residuals of many parameter vectors at once: the kinematics are batched, so a forward-difference
+            Jacobian costs about one evaluation."""
+            R = Rotation.from_rotvec(X[:, :3]).as_matrix()
+            tips_palm, pads_palm = gripper.fingertip_frames_palm(X[:, 6:])
+            tips = np.einsum("bij,bnj->bni", R, tips_palm) + X[:, None, 3:6]
+            pads = np.einsum("bij,bnj->bni", R, pads_palm)
+            facing = R @ approach_palm + n_world  # the approach axis points against the plane normal
+            return np.concatenate(
+                [(tips - target).reshape(len(X), -1), wn * (pads + outward).reshape(len(X), -1), w * facing], axis=1
+            )
 
-        def residuals(x):
-            T, a = unpack(x)
-            tips_palm, pads_palm = gripper.fingertip_frames_palm(a[None])
-            tips = apply(T, tips_palm[0])
-            pads = pads_palm[0] @ T[:3, :3].T
-            facing = T[:3, :3] @ approach_palm + n_world  # the approach axis points against the plane normal
-            return np.concatenate([(tips - target).ravel(), wn * (pads + outward).ravel(), w * facing])
+        def jacobian(x: np.ndarray) -> np.ndarray:
+            # Step inwards at an upper bound so every probe stays inside the actuator ranges.
+            h = np.full(len(x), 1e-6)
+            h[6:] = np.where(x[6:] + h[6:] > hi, -h[6:], h[6:])
+            F = residuals_batch(np.vstack([x, x + np.diag(h)]))
+            return ((F[1:] - F[0]) / h[:, None]).T
 
         x0 = np.concatenate([Rotation.from_matrix(T0[:3, :3]).as_rotvec(), T0[:3, 3], np.clip(a0, lo, hi)])
         big = np.full(6, np.inf)
-        sol = least_squares(residuals, x0, bounds=(np.r_[-big, lo], np.r_[big, hi]), max_nfev=60, x_scale="jac")
-        return unpack(sol.x)
+        sol = least_squares(
+            lambda x: residuals_batch(x[None])[0],
+            x0,
+            jac=jacobian,
+            bounds=(np.r_[-big, lo], np.r_[big, hi]),
+            max_nfev=60,
+            x_scale="jac",
+        )
+        x = sol.x
+        return make_transform(Rotation.from_rotvec(x[:3]).as_matrix(), x[3:6]), x[6:]
 
     def _penalty(self, gripper: Gripper, T_palm_world: np.ndarray, cloud: ObjectCloud) -> float:
         """Positive when the palm would sit in the object or near the table, or approach from below."""

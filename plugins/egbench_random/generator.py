@@ -47,10 +47,7 @@ class RandomContactGenerator:
         scores = gqs(cloud.points[idx], cloud.normals[idx], centre, scale)
         best = np.argsort(-scores, kind="stable")[: cfg.top_k]
         return [
-            ContactSet(
-                points=cloud.points[idx[i]], normals=cloud.normals[idx[i]], score=float(scores[i]), gqs=float(scores[i])
-            )
-            for i in best
+            ContactSet(points=cloud.points[idx[i]], normals=cloud.normals[idx[i]], score=float(scores[i])) for i in best
         ]
 
 

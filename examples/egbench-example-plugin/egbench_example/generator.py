@@ -64,10 +64,7 @@ class AntipodalContactGenerator:
         centre, scale = cloud_frame(points)
         scores = gqs(points[idx], normals[idx], centre, scale)
         best = np.argsort(-scores, kind="stable")[: cfg.top_k]
-        return [
-            ContactSet(points=points[idx[i]], normals=normals[idx[i]], score=float(scores[i]), gqs=float(scores[i]))
-            for i in best
-        ]
+        return [ContactSet(points=points[idx[i]], normals=normals[idx[i]], score=float(scores[i])) for i in best]
 
     def _add_contact(
         self,
