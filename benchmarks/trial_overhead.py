@@ -280,7 +280,7 @@ def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, floa
     T1 = T0.copy()
     T1[:3, 3] += 0.05
     T1[:3, :3] = T1[:3, :3] @ np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
-    q = scene.data.ctrl.copy()
+    q = scene.gripper.open_actuators
     trace_off = egtrial.Trace(scene, scene._asset, None)
     trace_on = egtrial.Trace(scene, scene._asset, 0.0)  # a frame on every call
     fractions = egtrial._fractions(settings.approach_s, settings)

@@ -22,6 +22,7 @@ from egbench.geometry import axis_angle_matrices, invert, make_transform, rpy_ma
 from egbench.yamlio import load_yaml, validate_model
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+LOOP_TOLERANCE = 1e-6  # m: a closed loop counts as closed below this gap
 
 
 class _Strict(BaseModel):
@@ -303,22 +304,75 @@ class Gripper:
         a = np.array(self.spec.palm.approach, float)
         return a / np.linalg.norm(a)
 
+    @cached_property
+    def passive_joints(self) -> list[str]:
+        """Movable joints without a drive: held at zero in open chains, solved by loop closure in closed ones."""
+        driven = set(self.driven_joints)
+        return [j for j in self.movable_joints if j not in driven]
+
+    def joint_values(self, actuators: np.ndarray) -> np.ndarray:
+        """Every movable joint (``movable_joints`` order) for actuator values (B, A) → (B, M), closed loops
+        closed by Gauss-Newton over the passive joints."""
+        actuators = np.atleast_2d(np.asarray(actuators, float))
+        index = {name: i for i, name in enumerate(self.movable_joints)}
+        q = np.zeros((len(actuators), len(self.movable_joints)))
+        q[:, [index[j] for j in self.driven_joints]] = self.joint_targets(actuators)
+        if self.spec.closed_loops and self.passive_joints:
+            q = self._close_loops(q, [index[j] for j in self.passive_joints])
+        return q
+
+    def loop_gap(self, actuators: np.ndarray) -> np.ndarray:
+        """Largest distance between the two points of any closed loop, per configuration: (B, A) → (B,)."""
+        q = self.joint_values(actuators)
+        if not self.spec.closed_loops:
+            return np.zeros(len(q))
+        r = self._loop_residual(q).reshape(len(q), -1, 3)
+        return np.linalg.norm(r, axis=2).max(axis=1)
+
+    def _loop_residual(self, q: np.ndarray) -> np.ndarray:
+        frames = self._frames(q)
+        parts = []
+        for loop in self.spec.closed_loops:
+            TA, TB = frames[loop.link_a], frames[loop.link_b]
+            pA = TA[:, :3, :3] @ np.array(loop.point_a) + TA[:, :3, 3]
+            pB = TB[:, :3, :3] @ np.array(loop.point_b) + TB[:, :3, 3]
+            parts.append(pA - pB)
+        return np.concatenate(parts, axis=1)
+
+    def _close_loops(self, q: np.ndarray, passive: list[int], iterations: int = 40) -> np.ndarray:
+        """Damped Gauss-Newton on the passive joints, all configurations at once (the kinematics are batched)."""
+        q = q.copy()
+        B, P, h = len(q), len(passive), 1e-7
+        for _ in range(iterations):
+            r = self._loop_residual(q)
+            if np.abs(r).max() < 1e-12:
+                break
+            probes = np.repeat(q[:, None], P, axis=1)
+            probes[:, np.arange(P), passive] += h
+            J = (self._loop_residual(probes.reshape(B * P, -1)).reshape(B, P, -1) - r[:, None]) / h  # (B, P, R)
+            JJt = J @ np.swapaxes(J, 1, 2) + 1e-9 * np.eye(P)
+            step = np.linalg.solve(JJt, -(J @ r[:, :, None]))[..., 0]
+            q[:, passive] += np.clip(step, -0.5, 0.5)
+        return q
+
     def link_transforms(self, actuators: np.ndarray) -> dict[str, np.ndarray]:
         """Link frames in the root frame for a batch of actuator values (B, A) → {link: (B, 4, 4)}."""
-        actuators = np.atleast_2d(actuators)
-        B = len(actuators)
-        q_driven = self.joint_targets(actuators)
-        q_index = {name: i for i, name in enumerate(self.driven_joints)}
+        return self._frames(self.joint_values(actuators))
+
+    def _frames(self, q: np.ndarray) -> dict[str, np.ndarray]:
+        """Link frames for movable-joint values (B, M)."""
+        B = len(q)
+        column = {name: i for i, name in enumerate(self.movable_joints)}
         frames = {self.root_link: np.broadcast_to(np.eye(4), (B, 4, 4))}
         for j in self.joints:
             T = frames[j.parent] @ j.T_origin
             if j.kind != "fixed":
-                q = q_driven[:, q_index[j.name]] if j.name in q_index else np.zeros(B)
+                value = q[:, column[j.name]]
                 motion = np.broadcast_to(np.eye(4), (B, 4, 4)).copy()
                 if j.kind == "prismatic":
-                    motion[:, :3, 3] = q[:, None] * j.axis
+                    motion[:, :3, 3] = value[:, None] * j.axis
                 else:
-                    motion[:, :3, :3] = axis_angle_matrices(j.axis, q)
+                    motion[:, :3, :3] = axis_angle_matrices(j.axis, value)
                 T = T @ motion
             frames[j.child] = T
         return frames
@@ -362,14 +416,15 @@ class Gripper:
     def workspace(self, rows: int = 4096, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """Fingertip workspace (paper §IV-A): (L, N, 3) fingertips in the palm frame and (L, A) actuators.
 
-        Actuator space is sampled by a scrambled Sobol sequence (low discrepancy, deterministic per seed).
-        Open-chain kinematics are exact here; closed loops need a simulator's constraint solver.
+        Actuator space is sampled by a scrambled Sobol sequence (low discrepancy, deterministic per seed). Closed
+        loops are closed by the kinematic solver; actuator values whose loop cannot close (outside a linkage's
+        workspace) are dropped, so fewer than ``rows`` rows may come back.
         """
         from scipy.stats import qmc
 
-        if self.spec.closed_loops:
-            raise ConfigError(f"{self.name}: has closed loops; its workspace must be computed by a simulator backend")
         lo, hi = self.actuator_ranges.T
         sample = qmc.Sobol(d=self.n_actuators, scramble=True, seed=seed).random(rows)
         actuators = lo + sample * (hi - lo)
+        if self.spec.closed_loops:
+            actuators = actuators[self.loop_gap(actuators) < LOOP_TOLERANCE]
         return self.fingertips_palm(actuators), actuators

@@ -20,11 +20,12 @@ class Scene(Protocol):
 
     def load_object(self, asset: ObjectAsset) -> None: ...
     def place_object(self, T_object_world: np.ndarray) -> None: ...
-    def set_gripper(self, T_palm_world: np.ndarray, joint_targets: np.ndarray) -> None:
-        """Teleport the wrist and set joint positions and targets (used for the pre-grasp pose)."""
+    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+        """Teleport the wrist, put every joint where these actuator values hold it (closed loops closed) and make
+        them the targets (used for the pre-grasp pose)."""
 
-    def command(self, T_palm_world: np.ndarray, joint_targets: np.ndarray) -> None:
-        """Targets the wrist and the driven joints track from now on."""
+    def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+        """Targets the wrist and the actuators track from now on (couplings map them onto driven joints)."""
 
     def step(self, seconds: float) -> None: ...
     def object_pose(self) -> np.ndarray: ...

@@ -107,18 +107,18 @@ def _ramp(
     duration: float,
     settings: ProtocolSettings,
     poses: np.ndarray | None,
-    joints: np.ndarray | None,
+    actuators: np.ndarray | None,
     trace: Trace,
     phase: str,
     fixed: tuple[np.ndarray, np.ndarray],
 ) -> None:
-    """Command wrist poses (K, 4, 4) and joint targets (K, J) tick by tick over ``duration`` seconds.
+    """Command wrist poses (K, 4, 4) and actuator targets (K, A) tick by tick over ``duration`` seconds.
 
     ``None`` for either keeps ``fixed``'s value. A segment where nothing changes is one command and one step
     per recorded frame.
     """
     ticks = max(1, round(duration / settings.control_dt))
-    if poses is None and joints is None:
+    if poses is None and actuators is None:
         scene.command(*fixed)
         chunk = trace.period if trace.period is not None else duration
         elapsed = 0.0
@@ -129,7 +129,7 @@ def _ramp(
             trace.maybe_record(phase)
         return
     for k in range(ticks):
-        scene.command(fixed[0] if poses is None else poses[k], fixed[1] if joints is None else joints[k])
+        scene.command(fixed[0] if poses is None else poses[k], fixed[1] if actuators is None else actuators[k])
         scene.step(settings.control_dt)
         trace.maybe_record(phase)
 
@@ -146,28 +146,28 @@ def execute(
     T_grasp = plan.T_palm_world
     T_pre = T_grasp.copy()
     T_pre[:3, 3] -= plan.approach_world * settings.pregrasp_distance
-    q_open = gripper.joint_targets(gripper.pregrasp_actuators(plan.actuators))
-    q_close = gripper.joint_targets(gripper.closing_targets(plan.actuators))
+    a_open = gripper.pregrasp_actuators(plan.actuators)
+    a_close = gripper.closing_targets(plan.actuators)
     T_lifted = T_grasp.copy()
     T_lifted[2, 3] += settings.lift_height
     start_steps = scene.steps
 
-    scene.set_gripper(T_pre, q_open)
+    scene.set_gripper(T_pre, a_open)
     T_obj0 = scene.object_pose()
     trace.maybe_record("pregrasp")
     approach = interpolate_poses(T_pre, T_grasp, _fractions(settings.approach_s, settings))
-    _ramp(scene, settings.approach_s, settings, approach, None, trace, "approach", (T_grasp, q_open))
+    _ramp(scene, settings.approach_s, settings, approach, None, trace, "approach", (T_grasp, a_open))
     displacement = float(np.linalg.norm(scene.object_pose()[:3, 3] - T_obj0[:3, 3]))
-    closing = q_open + _fractions(settings.close_s, settings)[:, None] * (q_close - q_open)
-    _ramp(scene, settings.close_s, settings, None, closing, trace, "close", (T_grasp, q_close))
-    _ramp(scene, settings.squeeze_s, settings, None, None, trace, "squeeze", (T_grasp, q_close))
+    closing = a_open + _fractions(settings.close_s, settings)[:, None] * (a_close - a_open)
+    _ramp(scene, settings.close_s, settings, None, closing, trace, "close", (T_grasp, a_close))
+    _ramp(scene, settings.squeeze_s, settings, None, None, trace, "squeeze", (T_grasp, a_close))
     touching_after_close = int(scene.fingers_touching_object().sum())
     achieved = scene.fingertips_world()
     unstable = scene.is_unstable()
     if not unstable:
         lift = interpolate_poses(T_grasp, T_lifted, _fractions(settings.lift_s, settings))
-        _ramp(scene, settings.lift_s, settings, lift, None, trace, "lift", (T_lifted, q_close))
-        _ramp(scene, settings.hold_s, settings, None, None, trace, "hold", (T_lifted, q_close))
+        _ramp(scene, settings.lift_s, settings, lift, None, trace, "lift", (T_lifted, a_close))
+        _ramp(scene, settings.hold_s, settings, None, None, trace, "hold", (T_lifted, a_close))
         unstable = scene.is_unstable()
     return ExecutionOutcome(
         object_displacement_on_approach_m=displacement,

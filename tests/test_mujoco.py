@@ -31,7 +31,7 @@ def test_simulated_fingertips_match_the_kinematic_model(name, camera):
     for _ in range(3):
         a = lo + rng.random(len(lo)) * (hi - lo)
         T = make_transform(Rotation.random(random_state=rng).as_matrix(), np.array([0.3, 0.2, 0.6]))
-        scene.set_gripper(T, gripper.joint_targets(a))
+        scene.set_gripper(T, a)
         scene.step(0.3)  # drives and wrist weld hold the pose
         predicted = apply(T, gripper.fingertips_palm(a[None])[0])
         assert np.linalg.norm(scene.fingertips_world() - predicted, axis=1).max() < 1e-3

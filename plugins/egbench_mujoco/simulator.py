@@ -83,6 +83,14 @@ class MujocoScene:
             act.forcelimited = mj.mjtLimited.mjLIMITED_TRUE
             act.forcerange = [-force, force]
 
+        for i, loop in enumerate(g.spec.closed_loops):
+            # A point-to-point constraint between sites; stiff (2·dt) so the loop stays closed to micrometres.
+            spec.body(loop.link_a).add_site(name=f"loop{i}_a", pos=loop.point_a)
+            spec.body(loop.link_b).add_site(name=f"loop{i}_b", pos=loop.point_b)
+            connect = spec.add_equality(type=mj.mjtEq.mjEQ_CONNECT, objtype=mj.mjtObj.mjOBJ_SITE)
+            connect.name1, connect.name2 = f"loop{i}_a", f"loop{i}_b"
+            connect.solref = [2 * cfg.timestep, 1.0]
+            connect.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
         world = spec.worldbody
         world.add_body(name="wrist_target", mocap=True, pos=[0, 0, 1.0])
         weld = spec.add_equality(type=mj.mjtEq.mjEQ_WELD, objtype=mj.mjtObj.mjOBJ_BODY)
@@ -119,8 +127,8 @@ class MujocoScene:
         self._root_qpos = m.jnt_qposadr[m.body_jntadr[m.body(g.root_link).id]]
         self._root_dof = m.jnt_dofadr[m.body_jntadr[m.body(g.root_link).id]]
         self._mocap = m.body_mocapid[m.body("wrist_target").id]
-        self._drive_qpos = np.array([m.jnt_qposadr[m.joint(j).id] for j in g.driven_joints])
-        self._drive_dof = np.array([m.jnt_dofadr[m.joint(j).id] for j in g.driven_joints])
+        self._joint_qpos = np.array([m.jnt_qposadr[m.joint(j).id] for j in g.movable_joints])
+        self._joint_dof = np.array([m.jnt_dofadr[m.joint(j).id] for j in g.movable_joints])
         self._finger_of_body = {}
         for i, links in enumerate(g.finger_links()):
             for link in links:
@@ -145,7 +153,7 @@ class MujocoScene:
     def _park(self) -> None:
         """Gripper high above the table, open, out of the camera's way."""
         T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
-        self.set_gripper(T_park, self.gripper.joint_targets(self.gripper.open_actuators))
+        self.set_gripper(T_park, self.gripper.open_actuators)
         self._mj.mj_forward(self.model, self.data)
 
     # --- scene interface ---------------------------------------------------------------------------------
@@ -165,22 +173,22 @@ class MujocoScene:
         self.data.qvel[self._obj_dof : self._obj_dof + 6] = 0
         self._mj.mj_forward(self.model, self.data)
 
-    def set_gripper(self, T_palm_world: np.ndarray, joint_targets: np.ndarray) -> None:
+    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
         T_root = T_palm_world @ self._T_root_palm
         d = self.data
         d.qpos[self._root_qpos : self._root_qpos + 3] = T_root[:3, 3]
         d.qpos[self._root_qpos + 3 : self._root_qpos + 7] = quat_wxyz(T_root[:3, :3])
         d.qvel[self._root_dof : self._root_dof + 6] = 0
-        d.qpos[self._drive_qpos] = joint_targets
-        d.qvel[self._drive_dof] = 0
-        self.command(T_palm_world, joint_targets)
+        d.qpos[self._joint_qpos] = self.gripper.joint_values(actuators)[0]
+        d.qvel[self._joint_dof] = 0
+        self.command(T_palm_world, actuators)
         self._mj.mj_forward(self.model, d)
 
-    def command(self, T_palm_world: np.ndarray, joint_targets: np.ndarray) -> None:
+    def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
         T_root = T_palm_world @ self._T_root_palm
         self.data.mocap_pos[self._mocap] = T_root[:3, 3]
         self._mj.mju_mat2Quat(self.data.mocap_quat[self._mocap], T_root[:3, :3].ravel())
-        self.data.ctrl[:] = joint_targets
+        self.data.ctrl[:] = self.gripper.joint_targets(actuators)
 
     def step(self, seconds: float) -> None:
         n = max(1, round(seconds / self.model.opt.timestep))
@@ -240,6 +248,16 @@ class MujocoScene:
     def link_poses_world(self) -> dict[str, np.ndarray]:
         d = self.data
         return {name: make_transform(d.xmat[b].reshape(3, 3), d.xpos[b]) for name, b in self._gripper_bodies.items()}
+
+    def loop_gaps(self) -> np.ndarray:
+        """Distance between the two points of each closed loop now (m)."""
+        m, d = self.model, self.data
+        return np.array(
+            [
+                np.linalg.norm(d.site_xpos[m.site(f"loop{i}_a").id] - d.site_xpos[m.site(f"loop{i}_b").id])
+                for i in range(len(self.gripper.spec.closed_loops))
+            ]
+        )
 
     def is_unstable(self) -> bool:
         d = self.data
