@@ -318,8 +318,44 @@ class Gripper:
         q = np.zeros((len(actuators), len(self.movable_joints)))
         q[:, [index[j] for j in self.driven_joints]] = self.joint_targets(actuators)
         if self.spec.closed_loops and self.passive_joints:
-            q = self._close_loops(q, [index[j] for j in self.passive_joints])
+            passive = [index[j] for j in self.passive_joints]
+            seeds, tree = self._passive_seeds
+            _, nearest = tree.query(self._normalised(actuators))
+            q[:, passive] = seeds[nearest]  # start next to a solved configuration: a few Newton steps suffice
+            q = self._close_loops(q, passive)
+            q[:, passive] = self._wrap_into_limits(q[:, passive])
         return q
+
+    def _wrap_into_limits(self, q_passive: np.ndarray) -> np.ndarray:
+        """Limited revolute passive angles moved by whole turns to just above their lower limit, so a backend that
+        enforces the URDF limits starts them inside (the loop solution is the same modulo 2π)."""
+        by_name = {j.name: j for j in self.joints}
+        out = q_passive.copy()
+        for k, name in enumerate(self.passive_joints):
+            joint = by_name[name]
+            if joint.kind == "revolute":
+                lo = joint.limits[0]
+                out[:, k] = np.mod(out[:, k] - lo, 2 * np.pi) + lo
+        return out
+
+    def _normalised(self, actuators: np.ndarray) -> np.ndarray:
+        lo, hi = self.actuator_ranges.T
+        return (actuators - lo) / (hi - lo)
+
+    @cached_property
+    def _passive_seeds(self):
+        """Passive-joint solutions on a coarse low-discrepancy set of actuator values, with a KD-tree over them."""
+        from scipy.spatial import cKDTree
+        from scipy.stats import qmc
+
+        lo, hi = self.actuator_ranges.T
+        actuators = lo + qmc.Sobol(d=self.n_actuators, scramble=True, seed=0).random(256) * (hi - lo)
+        index = {name: i for i, name in enumerate(self.movable_joints)}
+        q = np.zeros((len(actuators), len(self.movable_joints)))
+        q[:, [index[j] for j in self.driven_joints]] = self.joint_targets(actuators)
+        passive = [index[j] for j in self.passive_joints]
+        q = self._close_loops(q, passive)
+        return q[:, passive], cKDTree(self._normalised(actuators))
 
     def loop_gap(self, actuators: np.ndarray) -> np.ndarray:
         """Largest distance between the two points of any closed loop, per configuration: (B, A) → (B,)."""
@@ -339,13 +375,29 @@ class Gripper:
             parts.append(pA - pB)
         return np.concatenate(parts, axis=1)
 
-    def _close_loops(self, q: np.ndarray, passive: list[int], iterations: int = 40) -> np.ndarray:
+    def _close_loops(self, q: np.ndarray, passive: list[int]) -> np.ndarray:
+        """Passive joints that close every loop. Gauss-Newton from the given passive values; configurations it cannot
+        close are reached by continuation from the zero pose (the driven joints moved there in steps, each solve
+        warm-started)."""
+        q = self._gauss_newton(q.copy(), passive)
+        stuck = np.linalg.norm(self._loop_residual(q).reshape(len(q), -1, 3), axis=2).max(axis=1) > LOOP_TOLERANCE
+        if np.any(stuck):
+            target = q[stuck].copy()
+            path = np.zeros_like(target)
+            for t in np.linspace(0.125, 1.0, 8):
+                path[:] = t * target
+                path[:, passive] = q_passive if t > 0.125 else 0.0
+                path = self._gauss_newton(path, passive)
+                q_passive = path[:, passive]
+            q[stuck] = path
+        return q
+
+    def _gauss_newton(self, q: np.ndarray, passive: list[int], iterations: int = 30) -> np.ndarray:
         """Damped Gauss-Newton on the passive joints, all configurations at once (the kinematics are batched)."""
-        q = q.copy()
         B, P, h = len(q), len(passive), 1e-7
         for _ in range(iterations):
             r = self._loop_residual(q)
-            if np.abs(r).max() < 1e-12:
+            if np.abs(r).max() < 1e-10:
                 break
             probes = np.repeat(q[:, None], P, axis=1)
             probes[:, np.arange(P), passive] += h

@@ -93,3 +93,19 @@ def test_content_hash_follows_the_folder(tmp_path):
     before = Gripper.load(folder).content_hash
     _edit(folder, lambda s: s.update(friction=0.7))
     assert Gripper.load(folder).content_hash != before
+
+
+def test_ruth_kinematic_loop_closes_everywhere_in_actuator_space():
+    ruth = Gripper.load(REPO / "grippers" / "ruth")
+    assert (ruth.n_fingers, ruth.n_actuators, len(ruth.spec.closed_loops)) == (3, 3, 1)
+    assert ruth.passive_joints == ["d1", "d2"]
+    lo, hi = ruth.actuator_ranges.T
+    a = lo + np.random.default_rng(0).random((500, 3)) * (hi - lo)
+    assert ruth.loop_gap(a).max() < 1e-9
+    tips, actuators = ruth.workspace(512)
+    assert len(tips) == 512  # every sampled configuration closes
+    # Moving one palm motor moves fingers 1 and 3 (both on dist1) but also finger 2, through the loop.
+    a0 = ruth.open_actuators[None]
+    a1 = a0 + np.array([[0.3, 0.0, 0.0]])
+    moved = np.linalg.norm(ruth.fingertips_palm(a1) - ruth.fingertips_palm(a0), axis=2)[0]
+    assert np.all(moved > 1e-3)

@@ -20,11 +20,18 @@ def camera():
     return resolve_protocol("efficientgrasp-v1").camera.model_dump()
 
 
-@pytest.mark.parametrize("name", ["barrett_bh8_280", "parallel_jaw"])
-def test_simulated_fingertips_match_the_kinematic_model(name, camera):
+def _registered_grippers():
+    from egbench.registry import Registry
+
+    return Registry.default().names("grippers")
+
+
+@pytest.mark.parametrize("name", _registered_grippers())
+def test_simulated_fingertips_match_the_kinematic_model(name, camera, registry):
+    from egbench.runner import resolve_gripper
     from egbench_mujoco.simulator import MujocoSimulator
 
-    gripper = Gripper.load(REPO / "grippers" / name)
+    gripper = resolve_gripper(registry, name)
     scene = MujocoSimulator().make_scene(gripper, camera)
     rng = np.random.default_rng(0)
     lo, hi = gripper.actuator_ranges.T
@@ -119,3 +126,31 @@ def test_same_seed_same_outcome(tmp_path, registry):
     b = WorkerContext(registry).run(spec, None, record=False)
     assert (a.success, a.failure, a.gqs, a.ik_error_mm) == (b.success, b.failure, b.gqs, b.ik_error_mm)
     assert a.details == b.details
+
+
+def test_ruth_palm_loop_stays_closed_at_rest_and_while_the_palm_sweeps(camera, registry):
+    from egbench.runner import resolve_gripper
+    from egbench_mujoco.simulator import MujocoSimulator
+
+    ruth = resolve_gripper(registry, "ruth")
+    scene = MujocoSimulator().make_scene(ruth, camera)
+    T = make_transform(np.eye(3), np.array([0.3, 0.2, 0.6]))
+    lo, hi = ruth.actuator_ranges.T
+    rng = np.random.default_rng(3)
+    for a in lo + rng.random((3, 3)) * (hi - lo):
+        scene.set_gripper(T, a)
+        scene.step(0.5)
+        assert scene.loop_gaps().max() < 1e-4
+    # Both palm motors across their whole ranges, min-jerk ramps, the tendon moving too.
+    start = ruth.open_actuators.copy()
+    scene.set_gripper(T, start)
+    worst = 0.0
+    for target in (np.array([hi[0], lo[1], hi[2]]), np.array([lo[0], hi[1], lo[2]]), ruth.open_actuators):
+        for s in np.linspace(0, 1, 101)[1:]:
+            s = 10 * s**3 - 15 * s**4 + 6 * s**5
+            scene.command(T, start + s * (target - start))
+            scene.step(0.01)
+            worst = max(worst, scene.loop_gaps().max())
+        start = target
+    assert worst < 1e-4  # 0.1 mm
+    scene.close()
