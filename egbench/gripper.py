@@ -382,13 +382,13 @@ class Gripper:
         q = self._gauss_newton(q.copy(), passive)
         stuck = np.linalg.norm(self._loop_residual(q).reshape(len(q), -1, 3), axis=2).max(axis=1) > LOOP_TOLERANCE
         if np.any(stuck):
-            target = q[stuck].copy()
+            target = q[stuck]
             path = np.zeros_like(target)
             for t in np.linspace(0.125, 1.0, 8):
-                path[:] = t * target
-                path[:, passive] = q_passive if t > 0.125 else 0.0
+                solved = path[:, passive]
+                path = t * target
+                path[:, passive] = solved
                 path = self._gauss_newton(path, passive)
-                q_passive = path[:, passive]
             q[stuck] = path
         return q
 

@@ -102,7 +102,7 @@ def test_ruth_kinematic_loop_closes_everywhere_in_actuator_space():
     lo, hi = ruth.actuator_ranges.T
     a = lo + np.random.default_rng(0).random((500, 3)) * (hi - lo)
     assert ruth.loop_gap(a).max() < 1e-9
-    tips, actuators = ruth.workspace(512)
+    tips, _ = ruth.workspace(512)
     assert len(tips) == 512  # every sampled configuration closes
     # Moving one palm motor moves fingers 1 and 3 (both on dist1) but also finger 2, through the loop.
     a0 = ruth.open_actuators[None]
