@@ -319,10 +319,14 @@ class Gripper:
         q[:, [index[j] for j in self.driven_joints]] = self.joint_targets(actuators)
         if self.spec.closed_loops and self.passive_joints:
             passive = [index[j] for j in self.passive_joints]
-            seeds, tree = self._passive_seeds
+            seed_q, tree = self._loop_seeds
             _, nearest = tree.query(self._normalised(actuators))
-            q[:, passive] = seeds[nearest]  # start next to a solved configuration: a few Newton steps suffice
-            q = self._close_loops(q, passive)
+            target = q
+            q = self._continuation(seed_q[nearest], target, passive, steps=2)
+            gap = np.linalg.norm(self._loop_residual(q).reshape(len(q), -1, 3), axis=2).max(axis=1)
+            if np.any(gap > LOOP_TOLERANCE):  # far from every seed: the long way, from the zero pose
+                stuck = gap > LOOP_TOLERANCE
+                q[stuck] = self._continuation(np.zeros_like(q[stuck]), target[stuck], passive, steps=16)
             q[:, passive] = self._wrap_into_limits(q[:, passive])
         return q
 
@@ -343,8 +347,9 @@ class Gripper:
         return (actuators - lo) / (hi - lo)
 
     @cached_property
-    def _passive_seeds(self):
-        """Passive-joint solutions on a coarse low-discrepancy set of actuator values, with a KD-tree over them."""
+    def _loop_seeds(self):
+        """Closed configurations on a coarse low-discrepancy set of actuator values, each reached from the zero pose
+        by continuation, with a KD-tree over their (normalised) actuators."""
         from scipy.spatial import cKDTree
         from scipy.stats import qmc
 
@@ -353,9 +358,8 @@ class Gripper:
         index = {name: i for i, name in enumerate(self.movable_joints)}
         q = np.zeros((len(actuators), len(self.movable_joints)))
         q[:, [index[j] for j in self.driven_joints]] = self.joint_targets(actuators)
-        passive = [index[j] for j in self.passive_joints]
-        q = self._close_loops(q, passive)
-        return q[:, passive], cKDTree(self._normalised(actuators))
+        q = self._continuation(np.zeros_like(q), q, [index[j] for j in self.passive_joints], steps=16)
+        return q, cKDTree(self._normalised(actuators))
 
     def loop_gap(self, actuators: np.ndarray) -> np.ndarray:
         """Largest distance between the two points of any closed loop, per configuration: (B, A) → (B,)."""
@@ -375,22 +379,17 @@ class Gripper:
             parts.append(pA - pB)
         return np.concatenate(parts, axis=1)
 
-    def _close_loops(self, q: np.ndarray, passive: list[int]) -> np.ndarray:
-        """Passive joints that close every loop. Gauss-Newton from the given passive values; configurations it cannot
-        close are reached by continuation from the zero pose (the driven joints moved there in steps, each solve
-        warm-started)."""
-        q = self._gauss_newton(q.copy(), passive)
-        stuck = np.linalg.norm(self._loop_residual(q).reshape(len(q), -1, 3), axis=2).max(axis=1) > LOOP_TOLERANCE
-        if np.any(stuck):
-            target = q[stuck]
-            path = np.zeros_like(target)
-            for t in np.linspace(0.125, 1.0, 8):
-                solved = path[:, passive]
-                path = t * target
-                path[:, passive] = solved
-                path = self._gauss_newton(path, passive)
-            q[stuck] = path
-        return q
+    def _continuation(self, start: np.ndarray, target: np.ndarray, passive: list[int], steps: int) -> np.ndarray:
+        """Close the loops at ``target``'s driven joints by moving them from a closed ``start`` in small steps, each
+        solve warm-started by the last: the linkage keeps its assembly mode, as the real one does, where one jump
+        to the target may land in the mirror-image mode."""
+        path = start.copy()
+        for t in np.linspace(1.0 / steps, 1.0, steps):
+            solved = path[:, passive]
+            path = start + t * (target - start)
+            path[:, passive] = solved
+            path = self._gauss_newton(path, passive)
+        return path
 
     def _gauss_newton(self, q: np.ndarray, passive: list[int], iterations: int = 30) -> np.ndarray:
         """Damped Gauss-Newton on the passive joints, all configurations at once (the kinematics are batched)."""

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import os
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -46,3 +48,90 @@ def workspace_index(gripper: Gripper, rows: int = 4096, seed: int = 0) -> Worksp
     pairs = list(itertools.combinations(range(gripper.n_fingers), 2))
     index = WorkspaceIndex(tips, pads, actuators, pairs, None)
     return dataclasses.replace(index, tree=cKDTree(index.signature(tips)))
+
+
+@dataclasses.dataclass(frozen=True)
+class Workspace:
+    """A gripper's fingertip workspace (paper §IV-A): L rows of N fingertips in the palm frame."""
+
+    gripper: str
+    content_hash: str
+    backend: str  # "kinematic" (egbench's model) or a simulator plugin name
+    seed: int
+    tips_palm: np.ndarray  # (L, N, 3)
+    actuators: np.ndarray  # (L, A)
+
+    @property
+    def flat(self) -> np.ndarray:
+        """The paper's S ∈ R^{L×3N}: each row the N fingertips one after another."""
+        return self.tips_palm.reshape(len(self.tips_palm), -1)
+
+    def extents(self) -> np.ndarray:
+        points = self.tips_palm.reshape(-1, 3)
+        return points.max(axis=0) - points.min(axis=0)
+
+
+def cache_dir() -> Path:
+    root = os.environ.get("EGBENCH_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "egbench")
+    return Path(root) / "workspaces"
+
+
+def simulated_tips(gripper: Gripper, scene, actuators: np.ndarray, settle_s: float = 0.4) -> np.ndarray:
+    """Fingertips (palm frame) after driving a simulated gripper from open to each actuator row and letting it come
+    to rest, so closed loops are closed by the backend's own constraint solver: (L, A) → (L, N, 3)."""
+    from egbench.geometry import apply, invert, make_transform
+
+    T_palm_world = make_transform(np.eye(3), np.array([0.0, 0.0, 1.0]))  # high above the table
+    T_world_palm = invert(T_palm_world)
+    out = np.empty((len(actuators), gripper.n_fingers, 3))
+    for i, a in enumerate(actuators):
+        scene.set_gripper(T_palm_world, gripper.open_actuators)
+        steps = 20
+        for k in range(1, steps + 1):  # a ramp: light linkages open up under a step change
+            s = k / steps
+            scene.command(
+                T_palm_world, gripper.open_actuators + (10 * s**3 - 15 * s**4 + 6 * s**5) * (a - gripper.open_actuators)
+            )
+            scene.step(settle_s / 2 / steps)
+        scene.step(settle_s / 2)
+        out[i] = apply(T_world_palm, scene.fingertips_world())
+    return out
+
+
+def fingertip_workspace(
+    gripper: Gripper, rows: int = 4096, seed: int = 0, backend: str = "kinematic", registry=None, use_cache=True
+) -> Workspace:
+    """Sample actuator space (scrambled Sobol), run the model to rest, record the fingertips; cached on disk by
+    the gripper folder's content hash, the backend, the row count and the seed."""
+    path = cache_dir() / f"{gripper.name}-{gripper.content_hash}-{backend}-{rows}-{seed}.npz"
+    if use_cache and path.is_file():
+        with np.load(path) as data:
+            return Workspace(gripper.name, gripper.content_hash, backend, seed, data["tips_palm"], data["actuators"])
+    tips, actuators = gripper.workspace(rows, seed)
+    if backend != "kinematic":
+        from egbench.protocol import resolve_protocol
+        from egbench.registry import Registry
+
+        registry = registry or Registry.default()
+        simulator = registry.get("simulators", backend)()
+        scene = simulator.make_scene(gripper, resolve_protocol("efficientgrasp-v1").camera.model_dump())
+        try:
+            tips = simulated_tips(gripper, scene, actuators)
+        finally:
+            scene.close()
+    workspace = Workspace(gripper.name, gripper.content_hash, backend, seed, tips, actuators)
+    if use_cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp.npz")
+        np.savez_compressed(tmp, tips_palm=tips, actuators=actuators)
+        tmp.replace(path)  # atomic: a crash never leaves half a cache file
+    return workspace
+
+
+def chamfer(a: np.ndarray, b: np.ndarray) -> float:
+    """Symmetric Chamfer distance between two point sets: mean nearest-neighbour distance both ways, halved."""
+    from scipy.spatial import cKDTree
+
+    da, _ = cKDTree(b).query(a)
+    db, _ = cKDTree(a).query(b)
+    return 0.5 * (float(da.mean()) + float(db.mean()))
