@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import warnings
 import xml.etree.ElementTree as ET
 from functools import cached_property
 from pathlib import Path
@@ -474,7 +475,10 @@ class Gripper:
         from scipy.stats import qmc
 
         lo, hi = self.actuator_ranges.T
-        sample = qmc.Sobol(d=self.n_actuators, scramble=True, seed=seed).random(rows)
+        with warnings.catch_warnings():
+            # Any prefix of a Sobol sequence is still low-discrepancy; powers of two only balance it exactly.
+            warnings.filterwarnings("ignore", message=".*balance properties of Sobol.*")
+            sample = qmc.Sobol(d=self.n_actuators, scramble=True, seed=seed).random(rows)
         actuators = lo + sample * (hi - lo)
         if self.spec.closed_loops:
             actuators = actuators[self.loop_gap(actuators) < LOOP_TOLERANCE]

@@ -41,26 +41,7 @@ def write_recording(
         rr.Mesh3D(vertex_positions=asset.vertices, triangle_indices=asset.faces, albedo_factor=[200, 160, 90, 255]),
         static=True,
     )
-    for i, (link, kind, size, T, mesh_file) in enumerate(gripper.collision_shapes):
-        entity = f"world/gripper/{link}/{kind}_{i}"
-        centre, rotation = T[:3, 3], rr.Quaternion(xyzw=_xyzw(T[:3, :3]))
-        if kind == "box":
-            shape = rr.Boxes3D(
-                centers=[centre],
-                half_sizes=[np.array(size) / 2],
-                quaternions=[rotation],
-                fill_mode="solid",
-                colors=[[90, 110, 140]],
-            )
-        elif kind == "sphere":
-            shape = rr.Ellipsoids3D(centers=[centre], half_sizes=[[size[0]] * 3], fill_mode="solid")
-        elif kind == "cylinder":
-            shape = rr.Cylinders3D(centers=[centre], radii=[size[0]], lengths=[size[1]], quaternions=[rotation])
-        elif kind == "mesh" and Path(mesh_file).is_file():
-            shape = rr.Asset3D(path=mesh_file)
-        else:
-            continue
-        rec.log(entity, shape, static=True)
+    _log_gripper_shapes(rec, gripper, "world/gripper")
 
     cloud = result.get("cloud")
     if cloud is not None and len(cloud.points):
@@ -103,6 +84,68 @@ def write_recording(
         rr.TextLog(f"{'success' if failure is None else failure}", level="INFO" if failure is None else "WARN"),
         static=True,
     )
+    rec.flush()
+    rec.disconnect()
+    return path
+
+
+def _log_gripper_shapes(rec, gripper: Gripper, root: str) -> None:
+    """The gripper's collision shapes, static, each under its link's entity."""
+    import rerun as rr
+
+    for i, (link, kind, size, T, mesh_file) in enumerate(gripper.collision_shapes):
+        entity = f"{root}/{link}/{kind}_{i}"
+        centre, rotation = T[:3, 3], rr.Quaternion(xyzw=_xyzw(T[:3, :3]))
+        if kind == "box":
+            shape = rr.Boxes3D(
+                centers=[centre],
+                half_sizes=[np.array(size) / 2],
+                quaternions=[rotation],
+                fill_mode="solid",
+                colors=[[90, 110, 140]],
+            )
+        elif kind == "sphere":
+            shape = rr.Ellipsoids3D(centers=[centre], half_sizes=[[size[0]] * 3], fill_mode="solid")
+        elif kind == "cylinder":
+            shape = rr.Cylinders3D(centers=[centre], radii=[size[0]], lengths=[size[1]], quaternions=[rotation])
+        elif kind == "mesh" and Path(mesh_file).is_file():
+            shape = rr.Asset3D(path=mesh_file)
+        else:
+            continue
+        rec.log(entity, shape, static=True)
+
+
+def write_gripper_sweep(path: Path, gripper: Gripper, workspace) -> Path:
+    """A recording of the gripper moving through its workspace rows (kinematic model, palm frame), with the
+    fingertip workspace as one point cloud per finger."""
+    import rerun as rr
+
+    from egbench.geometry import invert
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rec = rr.RecordingStream("egbench", recording_id=f"gripper-{gripper.name}-{gripper.content_hash}")
+    rec.save(path)
+    rec.log("palm", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    _log_gripper_shapes(rec, gripper, "palm/gripper")
+    palette = [[230, 80, 60], [60, 170, 230], [90, 200, 90], [220, 180, 40], [170, 90, 220]]
+    for f, finger in enumerate(gripper.spec.fingers):
+        rec.log(
+            f"palm/workspace/{finger.name}",
+            rr.Points3D(workspace.tips_palm[:, f], radii=0.0008, colors=[palette[f % len(palette)]]),
+            static=True,
+        )
+    T_root_palm = invert(gripper.T_palm_root)
+    order = np.argsort(workspace.actuators[:, 0], kind="stable")[:: max(1, len(workspace.actuators) // 200)]
+    frames = gripper.link_transforms(workspace.actuators[order])
+    for step, _ in enumerate(order):
+        rec.set_time("row", sequence=step)
+        for link, T in frames.items():
+            T_link_palm = T_root_palm @ T[step]
+            rec.log(
+                f"palm/gripper/{link}",
+                rr.Transform3D(translation=T_link_palm[:3, 3], quaternion=_xyzw(T_link_palm[:3, :3])),
+            )
     rec.flush()
     rec.disconnect()
     return path

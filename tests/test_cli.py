@@ -73,3 +73,40 @@ def test_run_results_and_view(tmp_path):
 def test_results_on_an_empty_directory_is_one_line(tmp_path):
     out = egbench("results", tmp_path)
     assert out.returncode == 1 and "no results store" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_gripper_workspace_and_show(tmp_path):
+    import os
+
+    env = {**os.environ, "EGBENCH_CACHE": str(tmp_path / "cache")}
+    out = subprocess.run(
+        [*CLI, "gripper", "workspace", "ruth", "--rows", "64", "--out", str(tmp_path / "w.npz")],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        env=env,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    assert "ruth: 64 rows × 3 fingertips (kinematic, seed 0)" in out.stdout and "S is 64×9" in out.stdout
+    assert (tmp_path / "w.npz").is_file()
+    rrd = tmp_path / "ruth.rrd"
+    show = subprocess.run(
+        [*CLI, "gripper", "show", "ruth", "--rrd", str(rrd), "--rows", "64"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        env=env,
+        timeout=300,
+    )
+    assert show.returncode == 0, show.stderr
+    assert "3 fingers, 3 actuators, 10 joints (2 passive), 1 closed loops" in show.stdout
+    import shutil
+
+    verify = subprocess.run([shutil.which("rerun"), "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+
+
+def test_unknown_gripper_is_one_line():
+    out = egbench("gripper", "show", "rooth")
+    assert out.returncode == 2 and "unknown gripper 'rooth'" in out.stderr and "Did you mean 'ruth'?" in out.stderr

@@ -224,6 +224,95 @@ def gripper_list() -> None:
     _console().print(table)
 
 
+def _gripper(name: str):
+    from egbench.registry import Registry
+    from egbench.runner import resolve_gripper
+
+    path = Path(name)
+    if path.is_dir():  # a folder on disk, for grippers in progress
+        from egbench.gripper import Gripper
+
+        return Gripper.load(path)
+    return resolve_gripper(Registry.default(), name)
+
+
+@gripper_app.command("workspace")
+def gripper_workspace(
+    name: Annotated[str, typer.Argument(help="registered gripper name, or a gripper folder")],
+    rows: Annotated[int, typer.Option("--rows", "-L", help="actuator samples (rows of the workspace)")] = 4096,
+    seed: Annotated[int, typer.Option(help="seed of the scrambled Sobol sampling")] = 0,
+    backend: Annotated[str, typer.Option(help="'kinematic' or a simulator plugin (runs the model to rest)")] = (
+        "kinematic"
+    ),
+    out: Annotated[Path | None, typer.Option(help="also write the workspace to this .npz")] = None,
+) -> None:
+    """Sample a gripper's fingertip workspace: (L, N, 3) fingertips in the palm frame plus the actuator values."""
+    import time
+
+    import numpy as np
+
+    from egbench.workspace import cache_dir, fingertip_workspace
+
+    gripper = _gripper(name)
+    start = time.perf_counter()
+    ws = fingertip_workspace(gripper, rows=rows, seed=seed, backend=backend)
+    elapsed = time.perf_counter() - start
+    extents = ", ".join(f"{e * 1000:.1f}" for e in ws.extents())
+    typer.echo(
+        f"{gripper.name}: {ws.tips_palm.shape[0]} rows × {gripper.n_fingers} fingertips ({backend}, seed {seed}) "
+        f"in {elapsed:.2f} s; extents {extents} mm; S is {ws.flat.shape[0]}×{ws.flat.shape[1]}"
+    )
+    typer.echo(f"cache: {cache_dir()}")
+    if out is not None:
+        np.savez_compressed(out, tips_palm=ws.tips_palm, actuators=ws.actuators, flat=ws.flat)
+        typer.echo(f"wrote {out}")
+
+
+@gripper_app.command("show")
+def gripper_show(
+    name: Annotated[str, typer.Argument(help="registered gripper name, or a gripper folder")],
+    rrd: Annotated[Path | None, typer.Option(help="write a rerun recording of the workspace sweep here")] = None,
+    rows: Annotated[int, typer.Option(help="workspace rows in the recording")] = 512,
+) -> None:
+    """Summarise a gripper; optionally record it sweeping its workspace (with the workspace cloud per finger)."""
+    from rich.table import Table
+
+    from egbench.workspace import fingertip_workspace
+
+    g = _gripper(name)
+    console = _console()
+    console.print(
+        f"[bold]{g.name}[/bold] — {g.n_fingers} fingers, {g.n_actuators} actuators, {len(g.movable_joints)} joints "
+        f"({len(g.passive_joints)} passive), {len(g.spec.closed_loops)} closed loops; {g.spec.source}; "
+        f"folder {g.folder}; content hash {g.content_hash}"
+    )
+    table = Table(title="actuators")
+    for col in ("actuator", "joint", "range", "open", "squeeze", "kp", "max force", "preshape", "coupled joints"):
+        table.add_column(col)
+    for a in g.spec.actuators:
+        coupled = ", ".join(f"{c.joint} = {c.a:g}·a{c.b:+g}" for c in g.spec.couplings if c.actuator == a.name)
+        table.add_row(
+            a.name,
+            a.joint,
+            f"[{a.range[0]:.3f}, {a.range[1]:.3f}]",
+            f"{a.open:g}",
+            f"{a.squeeze:g}",
+            f"{a.kp:g}",
+            f"{a.max_force:g}",
+            "yes" if a.preshape else "",
+            coupled or "-",
+        )
+    console.print(table)
+    ws = fingertip_workspace(g, rows=rows)
+    extents = ", ".join(f"{e * 1000:.1f}" for e in ws.extents())
+    console.print(f"fingertip workspace ({len(ws.tips_palm)} rows): extents {extents} mm in the palm frame")
+    if rrd is not None:
+        from egbench.recorder import write_gripper_sweep
+
+        write_gripper_sweep(rrd, g, ws)
+        console.print(f"recording: {rrd}  (open it with: rerun {rrd})")
+
+
 def main() -> None:
     try:
         app()

@@ -1,0 +1,59 @@
+"""Fingertip workspaces: kinematic and simulated, deterministic, cached by content hash."""
+
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+from conftest import REPO
+
+from egbench.gripper import Gripper
+from egbench.workspace import chamfer, fingertip_workspace
+
+
+@pytest.fixture(autouse=True)
+def private_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("EGBENCH_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def test_workspace_is_deterministic_and_cached(private_cache):
+    g = Gripper.load(REPO / "grippers" / "barrett_bh8_280")
+    a = fingertip_workspace(g, rows=300, seed=2)
+    files = list((private_cache / "workspaces").glob("*.npz"))
+    assert len(files) == 1 and g.content_hash in files[0].name
+    b = fingertip_workspace(g, rows=300, seed=2)  # from the cache
+    c = fingertip_workspace(g, rows=300, seed=2, use_cache=False)
+    np.testing.assert_array_equal(a.tips_palm, b.tips_palm)
+    np.testing.assert_array_equal(a.tips_palm, c.tips_palm)
+    assert a.flat.shape == (300, 9)
+
+
+def test_editing_the_gripper_folder_invalidates_the_cache(tmp_path, private_cache):
+    folder = tmp_path / "jaw"
+    shutil.copytree(REPO / "grippers" / "parallel_jaw", folder)
+    before = fingertip_workspace(Gripper.load(folder), rows=64)
+    spec = yaml.safe_load((folder / "gripper.yaml").read_text())
+    spec["actuators"][0]["range"] = [0.0, 0.02]
+    (folder / "gripper.yaml").write_text(yaml.safe_dump(spec))
+    after = fingertip_workspace(Gripper.load(folder), rows=64)
+    assert len(list((private_cache / "workspaces").glob("*.npz"))) == 2
+    assert np.abs(after.tips_palm[..., 1]).min() > np.abs(before.tips_palm[..., 1]).min()
+
+
+@pytest.mark.mujoco
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "ruth"])
+def test_simulated_workspace_matches_the_kinematic_one(name):
+    g = Gripper.load(REPO / "grippers" / name)
+    kinematic = fingertip_workspace(g, rows=128, use_cache=False)
+    simulated = fingertip_workspace(g, rows=128, backend="mujoco", use_cache=False)
+    per_row = np.linalg.norm(kinematic.tips_palm - simulated.tips_palm, axis=2).max(axis=1)
+    assert np.median(per_row) < 1e-3  # the drives come to rest on their targets, loops closed by the solver
+    assert chamfer(kinematic.tips_palm.reshape(-1, 3), simulated.tips_palm.reshape(-1, 3)) < 2e-3
+
+
+def test_chamfer_of_known_sets():
+    a = np.zeros((1, 3))
+    b = np.array([[0.0, 0.0, 0.01]])
+    assert chamfer(a, b) == pytest.approx(0.01)
+    assert chamfer(a, a) == 0.0
