@@ -14,7 +14,7 @@
   <joint name="f1_proximal" type="revolute">
     <parent link="palm"/><child link="f1_prox"/>
     <origin xyz="0.00279 -0.03126 0.04" rpy="1.5707963 -0.649262 -1.359611"/>
-    <axis xyz="0 0 1"/><limit lower="0" upper="1.51" effort="5" velocity="2"/>
+    <axis xyz="0 0 1"/><limit lower="0" upper="1.51" effort="2" velocity="2"/>
   </joint>
   <link name="f1_prox">
     <inertial><origin xyz="0.021 -0.007 0"/><mass value="0.01"/><inertia ixx="6.73e-07" iyy="2.66e-06" izz="2.52e-06" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -23,7 +23,7 @@
   </link>
   <joint name="f1_distal" type="revolute">
     <parent link="f1_prox"/><child link="f1_dist"/>
-    <origin xyz="0.044 -0.003 0"/><axis xyz="0 0 1"/><limit lower="0" upper="2.0" effort="5" velocity="2"/>
+    <origin xyz="0.044 -0.003 0"/><axis xyz="0 0 1"/><limit lower="0" upper="2.0" effort="2" velocity="2"/>
   </joint>
   <link name="f1_dist">
     <inertial><origin xyz="0.019 -0.005 0"/><mass value="0.01"/><inertia ixx="4.53e-07" iyy="2.42e-06" izz="2.2e-06" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -35,7 +35,7 @@
   <joint name="f2_proximal" type="revolute">
     <parent link="palm"/><child link="f2_prox"/>
     <origin xyz="0.02226 0.02707 0.04" rpy="1.5707963 -0.649262 1.38614"/>
-    <axis xyz="0 0 1"/><limit lower="0" upper="1.51" effort="5" velocity="2"/>
+    <axis xyz="0 0 1"/><limit lower="0" upper="1.51" effort="2" velocity="2"/>
   </joint>
   <link name="f2_prox">
     <inertial><origin xyz="0.021 -0.007 0"/><mass value="0.01"/><inertia ixx="6.73e-07" iyy="2.66e-06" izz="2.52e-06" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -44,7 +44,7 @@
   </link>
   <joint name="f2_distal" type="revolute">
     <parent link="f2_prox"/><child link="f2_dist"/>
-    <origin xyz="0.044 -0.003 0"/><axis xyz="0 0 1"/><limit lower="0" upper="2.0" effort="5" velocity="2"/>
+    <origin xyz="0.044 -0.003 0"/><axis xyz="0 0 1"/><limit lower="0" upper="2.0" effort="2" velocity="2"/>
   </joint>
   <link name="f2_dist">
     <inertial><origin xyz="0.019 -0.005 0"/><mass value="0.01"/><inertia ixx="4.53e-07" iyy="2.42e-06" izz="2.2e-06" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -56,7 +56,7 @@
   <joint name="f3_proximal" type="revolute">
     <parent link="palm"/><child link="f3_prox"/>
     <origin xyz="-0.02226 0.02707 0.04" rpy="1.5707963 -0.649262 1.755452"/>
-    <axis xyz="0 0 1"/><limit lower="0" upper="1.51" effort="5" velocity="2"/>
+    <axis xyz="0 0 1"/><limit lower="0" upper="1.51" effort="2" velocity="2"/>
   </joint>
   <link name="f3_prox">
     <inertial><origin xyz="0.021 -0.007 0"/><mass value="0.01"/><inertia ixx="6.73e-07" iyy="2.66e-06" izz="2.52e-06" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -65,7 +65,7 @@
   </link>
   <joint name="f3_distal" type="revolute">
     <parent link="f3_prox"/><child link="f3_dist"/>
-    <origin xyz="0.044 -0.003 0"/><axis xyz="0 0 1"/><limit lower="0" upper="2.0" effort="5" velocity="2"/>
+    <origin xyz="0.044 -0.003 0"/><axis xyz="0 0 1"/><limit lower="0" upper="2.0" effort="2" velocity="2"/>
   </joint>
   <link name="f3_dist">
     <inertial><origin xyz="0.019 -0.005 0"/><mass value="0.01"/><inertia ixx="4.53e-07" iyy="2.42e-06" izz="2.2e-06" ixy="0" ixz="0" iyz="0"/></inertial>
