@@ -7,10 +7,8 @@ fingertip workspace and the model-based IK need.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import warnings
-import xml.etree.ElementTree as ET
 from functools import cached_property
 from pathlib import Path
 from typing import Annotated, Literal
@@ -19,7 +17,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from egbench.errors import ConfigError
-from egbench.geometry import axis_angle_matrices, invert, make_transform, rpy_matrix
+from egbench.geometry import invert, make_transform, rpy_matrix
+from egbench.urdf import UrdfTree
 from egbench.yamlio import load_yaml, validate_model
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -105,17 +104,6 @@ class GripperSpec(_Strict):
         return self
 
 
-@dataclasses.dataclass(frozen=True)
-class _Joint:
-    name: str
-    kind: str  # revolute | continuous | prismatic | fixed
-    parent: str
-    child: str
-    T_origin: np.ndarray
-    axis: np.ndarray
-    limits: tuple[float, float]
-
-
 class Gripper:
     """A validated gripper folder: spec, description path and kinematics."""
 
@@ -159,69 +147,11 @@ class Gripper:
 
     # --- description -------------------------------------------------------------------------------------
     def _parse_urdf(self) -> None:
-        try:
-            root = ET.parse(self.description_path).getroot()
-        except ET.ParseError as exc:
-            raise ConfigError(f"{self.description_path}: malformed URDF: {exc}") from exc
-        self.links = [link.get("name") for link in root.findall("link")]
-        joints = []
-        for j in root.findall("joint"):
-            origin = j.find("origin")
-            xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
-            rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
-            axis_el = j.find("axis")
-            axis = np.array([float(v) for v in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split()])
-            limit = j.find("limit")
-            lo = float(limit.get("lower", 0)) if limit is not None else 0.0
-            hi = float(limit.get("upper", 0)) if limit is not None else 0.0
-            joints.append(
-                _Joint(
-                    name=j.get("name"),
-                    kind=j.get("type"),
-                    parent=j.find("parent").get("link"),
-                    child=j.find("child").get("link"),
-                    T_origin=make_transform(rpy_matrix(rpy), np.array(xyz)),
-                    axis=axis / np.linalg.norm(axis),
-                    limits=(lo, hi),
-                )
-            )
-        children = {j.child for j in joints}
-        roots = [name for name in self.links if name not in children]
-        if len(roots) != 1:
-            raise ConfigError(f"{self.description_path}: expected one root link, found {roots}")
-        self.root_link = roots[0]
-        # Topological order, so a parent's transform is known before its children's.
-        by_parent: dict[str, list[_Joint]] = {}
-        for j in joints:
-            by_parent.setdefault(j.parent, []).append(j)
-        order, frontier = [], [self.root_link]
-        while frontier:
-            link = frontier.pop(0)
-            for j in by_parent.get(link, []):
-                order.append(j)
-                frontier.append(j.child)
-        self.joints = order
-        self.collision_shapes = []  # (link, kind, size, T_shape_link) for recordings
-        for link in root.findall("link"):
-            for col in link.findall("collision"):
-                origin = col.find("origin")
-                xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
-                rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
-                geom = col.find("geometry")
-                shape = geom[0] if geom is not None and len(geom) else None
-                if shape is None:
-                    continue
-                size = {
-                    "box": lambda e: [float(v) for v in e.get("size").split()],
-                    "sphere": lambda e: [float(e.get("radius"))],
-                    "cylinder": lambda e: [float(e.get("radius")), float(e.get("length"))],
-                    "mesh": lambda e: [float(v) for v in e.get("scale", "1 1 1").split()],
-                }.get(shape.tag, lambda e: [])(shape)
-                T = make_transform(rpy_matrix(rpy), np.array(xyz))
-                mesh_file = str((self.description_path.parent / shape.get("filename", "")).resolve())
-                self.collision_shapes.append((link.get("name"), shape.tag, size, T, mesh_file))
-        self.parent_joint = {j.child: j for j in order}
-        self.movable_joints = [j.name for j in order if j.kind != "fixed"]
+        tree = UrdfTree.parse(self.description_path)
+        self.tree = tree
+        self.links, self.joints, self.root_link = tree.links, tree.joints, tree.root_link
+        self.parent_joint, self.movable_joints = tree.parent_joint, tree.movable_joints
+        self.collision_shapes = tree.collision_shapes
 
     def _check_names(self) -> None:
         where = f"{self.folder / 'gripper.yaml'}"
@@ -412,22 +342,7 @@ class Gripper:
         return self._frames(self.joint_values(actuators))
 
     def _frames(self, q: np.ndarray) -> dict[str, np.ndarray]:
-        """Link frames for movable-joint values (B, M)."""
-        B = len(q)
-        column = {name: i for i, name in enumerate(self.movable_joints)}
-        frames = {self.root_link: np.broadcast_to(np.eye(4), (B, 4, 4))}
-        for j in self.joints:
-            T = frames[j.parent] @ j.T_origin
-            if j.kind != "fixed":
-                value = q[:, column[j.name]]
-                motion = np.broadcast_to(np.eye(4), (B, 4, 4)).copy()
-                if j.kind == "prismatic":
-                    motion[:, :3, 3] = value[:, None] * j.axis
-                else:
-                    motion[:, :3, :3] = axis_angle_matrices(j.axis, value)
-                T = T @ motion
-            frames[j.child] = T
-        return frames
+        return self.tree.frames(q)
 
     def fingertip_frames_palm(self, actuators: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Fingertip positions and unit pad normals (the way each pad pushes) in the palm frame, from one
