@@ -21,6 +21,7 @@ GROUPS: dict[str, str] = {
     "contact_generators": "egbench.contact_generators",
     "ik_solvers": "egbench.ik_solvers",
     "object_sets": "egbench.object_sets",
+    "arms": "egbench.arms",
 }
 
 # The distribution that usually provides a plugin, for the "is it installed?" hint.
@@ -150,8 +151,8 @@ _REQUIRED_METHODS = {
 
 def _validate(kind: str, name: str, info: PluginInfo, obj: Any) -> None:
     """Reject a plugin that lacks its group's methods when it is loaded, not in trial 3,000."""
-    if kind == "grippers":
-        return  # a folder (Traversable or path); its gripper.yaml is validated when it is opened
+    if kind in ("grippers", "arms"):
+        return  # a folder (Traversable or path); its YAML is validated when it is opened
     missing = [m for m in _REQUIRED_METHODS[kind] if not callable(getattr(obj, m, None))]
     if missing:
         raise PluginLoadError(

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 import egbench
+from egbench.arm import FLOATING, Arm
 from egbench.errors import ConfigError, EgbenchError
 from egbench.gripper import Gripper
 from egbench.objects.selection import open_object_set
@@ -67,6 +68,16 @@ class WorkerContext:
                 value.close()
         self._cache.clear()
 
+    def arm(self, spec: TrialSpec) -> Arm | None:
+        if spec.arm == FLOATING:
+            return None
+
+        def build() -> Arm:
+            folder = self.registry.get("arms", spec.arm)
+            return Arm.load(Path(str(folder)))
+
+        return self._cached(("arm", spec.arm), build)
+
     def gripper(self, spec: TrialSpec) -> Gripper:
         path = spec.plugin_options.get("gripper", {}).get("path")
         return self._cached(("gripper", spec.gripper, path), lambda: resolve_gripper(self.registry, spec.gripper, path))
@@ -87,18 +98,28 @@ class WorkerContext:
             )
             asset = self._cached(("asset", id(object_set), spec.object_name), lambda: object_set.load(spec.object_name))
             simulator = self._plugin("simulators", spec.simulator, options["simulator"])
+            arm = self.arm(spec)
             scene_key = (
                 "scene",
+                spec.arm,
                 spec.simulator,
                 json.dumps(options["simulator"], sort_keys=True),
                 gripper.name,
                 gripper.content_hash,
                 json.dumps(spec.protocol["camera"], sort_keys=True),
             )
-            scene = self._cached(scene_key, lambda: simulator.make_scene(gripper, spec.protocol["camera"]))
+            camera = spec.protocol["camera"]
+            scene = self._cached(
+                scene_key,
+                lambda: (
+                    simulator.make_scene(gripper, camera)
+                    if arm is None
+                    else simulator.make_scene(gripper, camera, arm=arm)
+                ),
+            )
             generator = self._plugin("contact_generators", spec.generator, options["generator"])
             ik = self._plugin("ik_solvers", spec.ik_solver, options["ik_solver"])
-            result = run_trial(spec, scene, gripper, asset, generator, ik, settings, record)
+            result = run_trial(spec, scene, gripper, asset, generator, ik, settings, record, arm)
             backend = scene.info()
             failure = result["failure"]
         except EgbenchError as exc:

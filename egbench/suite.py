@@ -31,7 +31,7 @@ class PluginRef(_Strict):
 
 class GripperRef(_Strict):
     name: str = Field(pattern=_NAME)
-    arm: Literal["floating"] = "floating"
+    arm: str = Field("floating", pattern=_NAME, description="'floating' or a registered arm (e.g. ur5)")
     path: str | None = Field(None, description="a gripper folder on disk instead of a registered gripper")
 
 
@@ -150,6 +150,11 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
             except ConfigError as exc:
                 errors.append(f"{loaded.where(field, i, 'name')} {field}.{i}.name: {exc}")
     for i, ref in enumerate(suite.grippers):
+        if ref.arm != "floating":
+            try:
+                registry.check_name("arms", ref.arm)
+            except ConfigError as exc:
+                errors.append(f"{loaded.where('grippers', i, 'arm')} grippers.{i}.arm: {exc} (or 'floating')")
         if ref.path is None:
             try:
                 registry.check_name("grippers", ref.name)

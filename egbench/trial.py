@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from egbench.geometry import interpolate_poses, make_transform, min_jerk
+from egbench.arm import Arm
+from egbench.geometry import interpolate_poses, invert, make_transform, min_jerk
 from egbench.gripper import Gripper
 from egbench.metrics import cloud_frame, gqs
 from egbench.pointcloud import estimate_normals, farthest_point_sampling
@@ -143,13 +144,9 @@ def execute(
     scene: Scene, gripper: Gripper, asset: ObjectAsset, plan: GraspPlan, settings: ProtocolSettings, trace: Trace
 ) -> ExecutionOutcome:
     """Pre-grasp → approach along the plan's approach axis → close a little past the plan → lift → hold."""
-    T_grasp = plan.T_palm_world
-    T_pre = T_grasp.copy()
-    T_pre[:3, 3] -= plan.approach_world * settings.pregrasp_distance
+    T_pre, T_grasp, T_lifted = wrist_path(plan, settings)
     a_open = gripper.pregrasp_actuators(plan.actuators)
     a_close = gripper.closing_targets(plan.actuators)
-    T_lifted = T_grasp.copy()
-    T_lifted[2, 3] += settings.lift_height
     start_steps = scene.steps
 
     scene.set_gripper(T_pre, a_open)
@@ -194,18 +191,45 @@ def judge(outcome: ExecutionOutcome, gripper: Gripper, settings: ProtocolSetting
     return None
 
 
+def wrist_path(plan: GraspPlan, settings: ProtocolSettings) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pre-grasp, grasp and lifted palm poses of a plan."""
+    T_grasp = plan.T_palm_world
+    T_pre = T_grasp.copy()
+    T_pre[:3, 3] -= plan.approach_world * settings.pregrasp_distance
+    T_lifted = T_grasp.copy()
+    T_lifted[2, 3] += settings.lift_height
+    return T_pre, T_grasp, T_lifted
+
+
+def arm_reaches(arm: Arm | None, gripper: Gripper, plan: GraspPlan, settings: ProtocolSettings) -> bool:
+    """Whether the arm can put the wrist at the pre-grasp, grasp and lifted poses (always, when floating)."""
+    if arm is None:
+        return True
+    T_root_palm = invert(gripper.T_palm_root)
+    return all(arm.reached(arm.ik(T @ T_root_palm)) for T in wrist_path(plan, settings))
+
+
 def plan_grasp(
-    sets: list[ContactSet], gripper: Gripper, ik: IKSolver, cloud: ObjectCloud, attempts: int
-) -> tuple[ContactSet, GraspPlan]:
-    """The first reachable plan among the best-ranked sets; else the plan with the smallest residual."""
+    sets: list[ContactSet],
+    gripper: Gripper,
+    ik: IKSolver,
+    cloud: ObjectCloud,
+    settings: ProtocolSettings,
+    arm: Arm | None = None,
+) -> tuple[ContactSet, GraspPlan, bool]:
+    """The first plan among the best-ranked sets that the hand and the arm reach; else the plan with the smallest
+    residual. The flag says whether the arm reaches the returned plan."""
     tried = []
-    for contact_set in sets[:attempts]:
+    for contact_set in sets[: settings.ik_attempts]:
         plan = ik.solve(gripper, contact_set, cloud)
         if plan.reachable:
-            return contact_set, plan
-        tried.append((float(plan.residual_per_finger.max()), contact_set, plan))
+            if arm_reaches(arm, gripper, plan, settings):
+                return contact_set, plan, True
+            tried.append((float(plan.residual_per_finger.max()), contact_set, plan))
+        else:
+            tried.append((float(plan.residual_per_finger.max()) + 1.0, contact_set, plan))  # hand misses: last
     _, contact_set, plan = min(tried, key=lambda t: t[0])
-    return contact_set, plan
+    return contact_set, plan, False
 
 
 def run_trial(
@@ -217,6 +241,7 @@ def run_trial(
     ik: IKSolver,
     settings: ProtocolSettings,
     record: bool,
+    arm: Arm | None = None,
 ) -> dict[str, Any]:
     """Run one trial; returns the judged result fields plus what the recorder needs."""
     timings: dict[str, float] = {}
@@ -240,13 +265,15 @@ def run_trial(
     if not sets:
         return {**out, "failure": FailureReason.GENERATOR_EMPTY}
     with _timed(timings, "ik"):
-        contact_set, plan = plan_grasp(sets, gripper, ik, cloud, settings.ik_attempts)
+        contact_set, plan, arm_ok = plan_grasp(sets, gripper, ik, cloud, settings, arm)
     centre, scale = cloud_frame(cloud.points)
     executed_gqs = float(gqs(contact_set.points[None], contact_set.normals[None], centre, scale)[0])
     out.update(executed=contact_set, plan=plan, gqs=executed_gqs, generator_score=contact_set.score)
     out["ik_residual_mm"] = float(plan.residual_per_finger.mean() * 1000)
     if not plan.reachable:
-        return {**out, "failure": FailureReason.IK_UNREACHABLE}
+        return {**out, "failure": FailureReason.IK_UNREACHABLE, "detail": "the hand cannot reach the contacts"}
+    if not arm_ok:
+        return {**out, "failure": FailureReason.IK_UNREACHABLE, "detail": f"the {arm.name} cannot reach the wrist"}
     with _timed(timings, "execute"):
         outcome = execute(scene, gripper, asset, plan, settings, trace)
     out["outcome"] = outcome

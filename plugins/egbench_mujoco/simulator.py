@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from egbench.arm import Arm
 from egbench.errors import SimulatorUnavailableError
 from egbench.geometry import invert, make_transform, quat_wxyz
 from egbench.gripper import Gripper
@@ -15,6 +16,7 @@ from egbench_mujoco.gl import RENDER_FIX, choose_gl_backend
 
 _GRIPPER_GROUP = 2  # collision bit of gripper geoms: they touch object and table, never each other
 _WORLD_GROUP = 1
+_MOUNTED = "gripper/"  # name prefix of a gripper attached to an arm
 
 
 class MujocoConfig(BaseModel):
@@ -33,17 +35,20 @@ class MujocoSimulator:
     def __init__(self, config: MujocoConfig | None = None):
         self.config = config or MujocoConfig()
 
-    def make_scene(self, gripper: Gripper, camera: dict[str, Any]) -> MujocoScene:
-        return MujocoScene(gripper, camera, self.config)
+    def make_scene(self, gripper: Gripper, camera: dict[str, Any], arm: Arm | None = None) -> MujocoScene:
+        return MujocoScene(gripper, camera, self.config, arm)
 
 
 class MujocoScene:
-    def __init__(self, gripper: Gripper, camera: dict[str, Any], config: MujocoConfig):
+    def __init__(self, gripper: Gripper, camera: dict[str, Any], config: MujocoConfig, arm: Arm | None = None):
         choose_gl_backend()
         import mujoco
 
         self._mj = mujoco
         self.gripper = gripper
+        self.arm = arm
+        self._prefix = "" if arm is None else _MOUNTED
+        self._q_arm = None if arm is None else arm.home.copy()
         self.camera = camera
         self.config = config
         self._renderer = None
@@ -52,19 +57,13 @@ class MujocoScene:
         self._build(None)
 
     # --- model -------------------------------------------------------------------------------------------
-    def _build(self, asset: ObjectAsset | None) -> None:
-        mj = self._mj
-        g, cfg = self.gripper, self.config
+    def _gripper_spec(self):
+        """The gripper's URDF compiled into a spec with drives, closed-loop constraints and contact settings."""
+        mj, g, cfg = self._mj, self.gripper, self.config
         spec = mj.MjSpec.from_file(str(g.description_path))
         spec.compiler.fusestatic = False
         spec.compiler.discardvisual = True
         spec.compiler.balanceinertia = True
-        spec.option.timestep = cfg.timestep
-        spec.option.impratio = cfg.impratio
-        spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC if cfg.cone == "elliptic" else mj.mjtCone.mjCONE_PYRAMIDAL
-        spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
-        spec.option.noslip_iterations = cfg.noslip_iterations
-
         for geom in spec.geoms:
             geom.friction = [g.spec.friction, 0.005, 0.0001]
             geom.condim = 4
@@ -75,14 +74,11 @@ class MujocoScene:
         for joint in spec.joints:
             joint.damping = [cfg.joint_damping, 0.0, 0.0]
             joint.armature = 1e-3
-        root = spec.body(g.root_link)
-        root.add_freejoint()
         for joint_name, (kp, force) in zip(g.driven_joints, g.drive_limits(), strict=True):
             act = spec.add_actuator(name=f"drive_{joint_name}", target=joint_name, trntype=mj.mjtTrn.mjTRN_JOINT)
             act.set_to_position(kp=kp, kv=0.1 * np.sqrt(kp))
             act.forcelimited = mj.mjtLimited.mjLIMITED_TRUE
             act.forcerange = [-force, force]
-
         for i, loop in enumerate(g.spec.closed_loops):
             # A point-to-point constraint between sites; stiff (2·dt) so the loop stays closed to micrometres.
             spec.body(loop.link_a).add_site(name=f"loop{i}_a", pos=loop.point_a)
@@ -91,14 +87,57 @@ class MujocoScene:
             connect.name1, connect.name2 = f"loop{i}_a", f"loop{i}_b"
             connect.solref = [2 * cfg.timestep, 1.0]
             connect.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
-        world = spec.worldbody
-        world.add_body(name="wrist_target", mocap=True, pos=[0, 0, 1.0])
-        weld = spec.add_equality(type=mj.mjtEq.mjEQ_WELD, objtype=mj.mjtObj.mjOBJ_BODY)
-        weld.name1, weld.name2 = "wrist_target", g.root_link
-        weld.data[:11] = [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1]
-        weld.solref = [cfg.weld_solref, 1.0]
+        return spec
 
-        table = world.add_geom(name="table", type=mj.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01])
+    def _arm_spec(self, gripper_spec):
+        """The arm's URDF with position-servoed joints, the gripper spec attached at its flange."""
+        mj, arm = self._mj, self.arm
+        spec = mj.MjSpec.from_file(str(arm.description_path))
+        spec.compiler.fusestatic = False
+        spec.compiler.discardvisual = True
+        spec.compiler.balanceinertia = True
+        base = spec.body(arm.tree.root_link)
+        base.pos, base.quat = arm.spec.base.xyz, quat_wxyz(arm.spec.base.matrix()[:3, :3])
+        for geom in spec.geoms:
+            geom.contype, geom.conaffinity = _GRIPPER_GROUP, _WORLD_GROUP
+        for body in spec.bodies:
+            if body.name != "world":
+                body.gravcomp = 1.0
+        for joint in spec.joints:
+            joint.damping = [2.0, 0.0, 0.0]
+            joint.armature = 0.1
+        for joint_name in arm.joints:
+            act = spec.add_actuator(name=f"arm_{joint_name}", target=joint_name, trntype=mj.mjtTrn.mjTRN_JOINT)
+            act.set_to_position(kp=arm.spec.kp, kv=2 * np.sqrt(arm.spec.kp))
+            act.forcelimited = mj.mjtLimited.mjLIMITED_TRUE
+            act.forcerange = [-arm.spec.max_force, arm.spec.max_force]
+        mount = arm.spec.mount.matrix()
+        frame = spec.body(arm.spec.flange).add_frame(pos=mount[:3, 3], quat=quat_wxyz(mount[:3, :3]))
+        spec.attach(gripper_spec, frame=frame, prefix=_MOUNTED)
+        return spec
+
+    def _build(self, asset: ObjectAsset | None) -> None:
+        mj = self._mj
+        g, cfg = self.gripper, self.config
+        gripper_spec = self._gripper_spec()
+        if self.arm is None:
+            spec = gripper_spec
+            spec.body(g.root_link).add_freejoint()
+            spec.worldbody.add_body(name="wrist_target", mocap=True, pos=[0, 0, 1.0])
+            weld = spec.add_equality(type=mj.mjtEq.mjEQ_WELD, objtype=mj.mjtObj.mjOBJ_BODY)
+            weld.name1, weld.name2 = "wrist_target", g.root_link
+            weld.data[:11] = [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1]
+            weld.solref = [cfg.weld_solref, 1.0]
+        else:
+            spec = self._arm_spec(gripper_spec)
+        spec.option.timestep = cfg.timestep
+        spec.option.impratio = cfg.impratio
+        spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC if cfg.cone == "elliptic" else mj.mjtCone.mjCONE_PYRAMIDAL
+        spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
+        spec.option.noslip_iterations = cfg.noslip_iterations
+
+        world = spec.worldbody
+        table = world.add_geom(name="table", type=mj.mjtGeom.mjGEOM_PLANE, size=[1.5, 1.5, 0.01])
         table.friction = [0.8, 0.005, 0.0001]
         table.contype, table.conaffinity = _WORLD_GROUP, _WORLD_GROUP | _GRIPPER_GROUP
         world.add_light(pos=[0.5, 0, 2.0], dir=[0, 0, -1], castshadow=False)
@@ -123,23 +162,28 @@ class MujocoScene:
 
         self.model = spec.compile()
         self.data = mj.MjData(self.model)
-        m = self.model
-        self._root_qpos = m.jnt_qposadr[m.body_jntadr[m.body(g.root_link).id]]
-        self._root_dof = m.jnt_dofadr[m.body_jntadr[m.body(g.root_link).id]]
-        self._mocap = m.body_mocapid[m.body("wrist_target").id]
-        self._joint_qpos = np.array([m.jnt_qposadr[m.joint(j).id] for j in g.movable_joints])
-        self._joint_dof = np.array([m.jnt_dofadr[m.joint(j).id] for j in g.movable_joints])
+        m, p = self.model, self._prefix
+        if self.arm is None:
+            self._root_qpos = m.jnt_qposadr[m.body_jntadr[m.body(g.root_link).id]]
+            self._root_dof = m.jnt_dofadr[m.body_jntadr[m.body(g.root_link).id]]
+            self._mocap = m.body_mocapid[m.body("wrist_target").id]
+        else:
+            self._arm_qpos = np.array([m.jnt_qposadr[m.joint(j).id] for j in self.arm.joints])
+            self._arm_dof = np.array([m.jnt_dofadr[m.joint(j).id] for j in self.arm.joints])
+            self._arm_act = np.array([m.actuator(f"arm_{j}").id for j in self.arm.joints])
+        self._drive_act = np.array([m.actuator(f"{p}drive_{j}").id for j in g.driven_joints])
+        self._joint_qpos = np.array([m.jnt_qposadr[m.joint(p + j).id] for j in g.movable_joints])
+        self._joint_dof = np.array([m.jnt_dofadr[m.joint(p + j).id] for j in g.movable_joints])
         self._finger_of_body = {}
         for i, links in enumerate(g.finger_links()):
             for link in links:
-                self._finger_of_body[m.body(link).id] = i
-        self._tip_bodies = np.array([m.body(f.link).id for f in g.spec.fingers])
+                self._finger_of_body[m.body(p + link).id] = i
+        self._tip_bodies = np.array([m.body(p + f.link).id for f in g.spec.fingers])
         self._tip_offsets = np.array([f.tip for f in g.spec.fingers])
-        self._gripper_bodies = {
-            mj.mj_id2name(m, mj.mjtObj.mjOBJ_BODY, b): b
-            for b in range(1, m.nbody)
-            if mj.mj_id2name(m, mj.mjtObj.mjOBJ_BODY, b) in set(g.links)
-        }
+        self._gripper_bodies = {link: m.body(p + link).id for link in g.links}
+        self._loop_sites = [
+            (m.site(f"{p}loop{i}_a").id, m.site(f"{p}loop{i}_b").id) for i in range(len(g.spec.closed_loops))
+        ]
         if asset is not None:
             self._obj_body = m.body("object").id
             self._obj_qpos = m.jnt_qposadr[m.body_jntadr[self._obj_body]]
@@ -151,9 +195,14 @@ class MujocoScene:
         self._park()
 
     def _park(self) -> None:
-        """Gripper high above the table, open, out of the camera's way."""
-        T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
-        self.set_gripper(T_park, self.gripper.open_actuators)
+        """Out of the camera's way: the floating gripper high above the table, the arm at home; hand open."""
+        if self.arm is None:
+            T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
+            self.set_gripper(T_park, self.gripper.open_actuators)
+        else:
+            self._q_arm = self.arm.home.copy()
+            self._set_joints(self._q_arm, self.gripper.open_actuators)
+            self._command_joints(self._q_arm, self.gripper.open_actuators)
         self._mj.mj_forward(self.model, self.data)
 
     # --- scene interface ---------------------------------------------------------------------------------
@@ -173,9 +222,31 @@ class MujocoScene:
         self.data.qvel[self._obj_dof : self._obj_dof + 6] = 0
         self._mj.mj_forward(self.model, self.data)
 
-    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
-        T_root = T_palm_world @ self._T_root_palm
+    def _arm_joints_for(self, T_palm_world: np.ndarray) -> np.ndarray:
+        """Arm IK warm-started from the last commanded joints (the trial checked reachability beforehand)."""
+        q, *_ = self.arm.ik(T_palm_world @ self._T_root_palm, seeds=[self._q_arm], iterations=20)
+        return q
+
+    def _set_joints(self, q_arm: np.ndarray, actuators: np.ndarray) -> None:
         d = self.data
+        d.qpos[self._arm_qpos] = q_arm
+        d.qvel[self._arm_dof] = 0
+        d.qpos[self._joint_qpos] = self.gripper.joint_values(actuators)[0]
+        d.qvel[self._joint_dof] = 0
+
+    def _command_joints(self, q_arm: np.ndarray, actuators: np.ndarray) -> None:
+        self.data.ctrl[self._arm_act] = q_arm
+        self.data.ctrl[self._drive_act] = self.gripper.joint_targets(actuators)
+
+    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+        d = self.data
+        if self.arm is not None:
+            self._q_arm = self._arm_joints_for(T_palm_world)
+            self._set_joints(self._q_arm, actuators)
+            self._command_joints(self._q_arm, actuators)
+            self._mj.mj_forward(self.model, d)
+            return
+        T_root = T_palm_world @ self._T_root_palm
         d.qpos[self._root_qpos : self._root_qpos + 3] = T_root[:3, 3]
         d.qpos[self._root_qpos + 3 : self._root_qpos + 7] = quat_wxyz(T_root[:3, :3])
         d.qvel[self._root_dof : self._root_dof + 6] = 0
@@ -185,10 +256,14 @@ class MujocoScene:
         self._mj.mj_forward(self.model, d)
 
     def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+        if self.arm is not None:
+            self._q_arm = self._arm_joints_for(T_palm_world)
+            self._command_joints(self._q_arm, actuators)
+            return
         T_root = T_palm_world @ self._T_root_palm
         self.data.mocap_pos[self._mocap] = T_root[:3, 3]
         self._mj.mju_mat2Quat(self.data.mocap_quat[self._mocap], T_root[:3, :3].ravel())
-        self.data.ctrl[:] = self.gripper.joint_targets(actuators)
+        self.data.ctrl[self._drive_act] = self.gripper.joint_targets(actuators)
 
     def step(self, seconds: float) -> None:
         n = max(1, round(seconds / self.model.opt.timestep))
@@ -251,13 +326,8 @@ class MujocoScene:
 
     def loop_gaps(self) -> np.ndarray:
         """Distance between the two points of each closed loop now (m)."""
-        m, d = self.model, self.data
-        return np.array(
-            [
-                np.linalg.norm(d.site_xpos[m.site(f"loop{i}_a").id] - d.site_xpos[m.site(f"loop{i}_b").id])
-                for i in range(len(self.gripper.spec.closed_loops))
-            ]
-        )
+        d = self.data
+        return np.array([np.linalg.norm(d.site_xpos[a] - d.site_xpos[b]) for a, b in self._loop_sites])
 
     def is_unstable(self) -> bool:
         d = self.data
