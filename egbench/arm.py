@@ -38,6 +38,7 @@ class ArmSpec(BaseModel):
     base: _Pose = _Pose()
     mount: _Pose = _Pose()
     home: list[float] = Field(description="parked joint values, out of the camera's view")
+    ik_seeds: list[list[float]] = Field([], description="extra starting points of the IK besides home")
     kp: float = Field(3000.0, gt=0)
     max_force: float = Field(300.0, gt=0)
     position_tolerance: float = Field(0.002, gt=0)
@@ -53,10 +54,11 @@ class Arm:
         self.tree = UrdfTree.parse(self.description_path)
         if spec.flange not in self.tree.links:
             raise ConfigError(f"{folder / 'arm.yaml'} flange: no link {spec.flange!r} in {spec.description}")
-        if len(spec.home) != len(self.tree.movable_joints):
-            raise ConfigError(
-                f"{folder / 'arm.yaml'} home: {len(spec.home)} values for {len(self.tree.movable_joints)} joints"
-            )
+        for field, values in [("home", spec.home), *((f"ik_seeds.{i}", q) for i, q in enumerate(spec.ik_seeds))]:
+            if len(values) != len(self.tree.movable_joints):
+                raise ConfigError(
+                    f"{folder / 'arm.yaml'} {field}: {len(values)} values for {len(self.tree.movable_joints)} joints"
+                )
 
     @staticmethod
     def load(folder: Path | str) -> Arm:
@@ -70,6 +72,12 @@ class Arm:
     @property
     def name(self) -> str:
         return self.spec.name
+
+    @cached_property
+    def content_hash(self) -> str:
+        from egbench.gripper import folder_hash
+
+        return folder_hash(self.folder, self.description_path)
 
     @property
     def joints(self) -> list[str]:
@@ -94,7 +102,7 @@ class Arm:
 
     def ik(self, T_root_world: np.ndarray, seeds: list[np.ndarray] | None = None, iterations: int = 60):
         """Joint values that put the gripper root at ``T_root_world``: (q, position error m, rotation error rad),
-        best over the seeds (home, its elbow/wrist variants and any given)."""
+        best over the given seeds, home and the arm's ``ik_seeds``."""
         T_flange = T_root_world @ invert(self.spec.mount.matrix())
         starts = [*(seeds or []), *self._seed_variants()]
         lo, hi = self.limits.T
@@ -122,14 +130,7 @@ class Arm:
         return position_error <= self.spec.position_tolerance and rotation_error <= self.spec.orientation_tolerance
 
     def _seed_variants(self) -> list[np.ndarray]:
-        h = self.home
-        flipped_elbow = h * np.array([1, 1, -1, 1, 1, 1]) if len(h) == 6 else h
-        return [
-            h,
-            flipped_elbow,
-            h + np.r_[-np.pi / 2, np.zeros(len(h) - 1)],
-            h + np.r_[np.pi / 2, np.zeros(len(h) - 1)],
-        ]
+        return [self.home, *(np.array(q, float) for q in self.spec.ik_seeds)]
 
     @staticmethod
     def _pose_error(T: np.ndarray, T_target: np.ndarray) -> np.ndarray:

@@ -104,6 +104,17 @@ class GripperSpec(_Strict):
         return self
 
 
+def folder_hash(folder: Path, description: Path) -> str:
+    """sha256 over a folder's files (names and bytes) and the description, which may live outside the folder."""
+    h = hashlib.sha256()
+    for path in sorted(p for p in folder.rglob("*") if p.is_file()):
+        h.update(path.relative_to(folder).as_posix().encode())
+        h.update(path.read_bytes())
+    if not description.is_relative_to(folder.resolve()):
+        h.update(description.read_bytes())
+    return h.hexdigest()[:16]
+
+
 class Gripper:
     """A validated gripper folder: spec, description path and kinematics."""
 
@@ -139,11 +150,7 @@ class Gripper:
 
     @cached_property
     def content_hash(self) -> str:
-        h = hashlib.sha256()
-        for path in sorted(p for p in self.folder.rglob("*") if p.is_file()):
-            h.update(path.relative_to(self.folder).as_posix().encode())
-            h.update(path.read_bytes())
-        return h.hexdigest()[:16]
+        return folder_hash(self.folder, self.description_path)
 
     # --- description -------------------------------------------------------------------------------------
     def _parse_urdf(self) -> None:

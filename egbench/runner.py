@@ -17,6 +17,7 @@ import numpy as np
 import egbench
 from egbench.arm import FLOATING, Arm
 from egbench.errors import ConfigError, EgbenchError
+from egbench.folders import resolve_arm, resolve_gripper
 from egbench.gripper import Gripper
 from egbench.objects.selection import open_object_set
 from egbench.protocol import ProtocolSettings
@@ -26,19 +27,6 @@ from egbench.suite import LoadedSuite, expand
 from egbench.types import FailureReason, TrialResult, TrialSpec
 
 RECORDINGS = "recordings"
-
-
-def resolve_gripper(registry: Registry, name: str, path: str | None = None) -> Gripper:
-    if path is not None:
-        return Gripper.load(Path(path).expanduser())
-    folder = registry.get("grippers", name)
-    if not isinstance(folder, Path):
-        # Simulators need real files; a gripper inside a zipped install has none to give.
-        info = registry.info("grippers", name)
-        raise ConfigError(
-            f"gripper {name!r} from {info.distribution} is not a folder on disk ({folder!r}); install it unzipped"
-        )
-    return Gripper.load(folder)
 
 
 class WorkerContext:
@@ -72,11 +60,7 @@ class WorkerContext:
         if spec.arm == FLOATING:
             return None
 
-        def build() -> Arm:
-            folder = self.registry.get("arms", spec.arm)
-            return Arm.load(Path(str(folder)))
-
-        return self._cached(("arm", spec.arm), build)
+        return self._cached(("arm", spec.arm), lambda: resolve_arm(self.registry, spec.arm))
 
     def gripper(self, spec: TrialSpec) -> Gripper:
         path = spec.plugin_options.get("gripper", {}).get("path")
@@ -127,24 +111,37 @@ class WorkerContext:
         except Exception as exc:  # a trial's bug must not lose the suite: record it and go on
             failure = FailureReason.error(exc)
             result["error"] = "".join(traceback.format_exception_only(exc)).strip()
-            result["traceback"] = traceback.format_exc(limit=8)
+            result["traceback"] = traceback.format_exc(limit=-8)  # the innermost frames: where it raised
 
         recording = None
         if record and out_dir is not None and gripper is not None and asset is not None and "trace" in result:
             from egbench.recorder import write_recording
 
-            path = write_recording(
-                out_dir / RECORDINGS / f"{spec.trial_id}.rrd",
-                spec,
-                gripper,
-                asset,
-                result,
-                None if failure is None else str(failure),
-            )
-            recording = str(path.relative_to(out_dir))
+            try:
+                path = write_recording(
+                    out_dir / RECORDINGS / f"{spec.trial_id}.rrd",
+                    spec,
+                    gripper,
+                    asset,
+                    result,
+                    None if failure is None else str(failure),
+                )
+                recording = str(path.relative_to(out_dir))
+            except Exception as exc:  # the trial's outcome stands; only its recording is missing
+                result["recording_error"] = f"{type(exc).__name__}: {exc}"
         outcome = result.get("outcome")
         details = {
-            k: result[k] for k in ("error", "traceback", "detail", "ik_residual_mm", "generator_score") if k in result
+            k: result[k]
+            for k in (
+                "error",
+                "traceback",
+                "detail",
+                "ik_residual_mm",
+                "generator_score",
+                "recording_error",
+                "proposed_gqs",
+            )
+            if k in result
         }
         if outcome is not None:
             details.update(
@@ -189,12 +186,30 @@ def _worker_run(spec_json: str, out_dir: str | None, record: bool) -> TrialResul
     return _WORKER.run(TrialSpec.from_json(spec_json), Path(out_dir) if out_dir else None, record)
 
 
+def _error_result(spec: TrialSpec, exc: BaseException) -> TrialResult:
+    """A trial whose worker died: stored as an error, so the next run tries it again."""
+    return TrialResult(
+        trial_id=spec.trial_id,
+        spec=spec,
+        success=False,
+        failure=FailureReason.error(exc),
+        gqs=None,
+        ik_error_mm=None,
+        ik_residual_mm=None,
+        timings_s={},
+        recording=None,
+        backend={},
+        details={"error": f"worker process failed: {type(exc).__name__}: {exc}"},
+    )
+
+
 @dataclasses.dataclass
 class RunSummary:
     total: int
     skipped: int
     ran: int
     succeeded: int
+    errors: int = 0
     interrupted: bool = False
 
 
@@ -244,6 +259,7 @@ def run_suite(
         store.add(result)
         summary.ran += 1
         summary.succeeded += int(result.success)
+        summary.errors += int(bool(result.failure and result.failure.startswith("error:")))
         if on_result:
             on_result(result)
 
@@ -258,10 +274,14 @@ def run_suite(
         else:
             ctx = multiprocessing.get_context("spawn")
             with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init) as pool:
-                futures = [pool.submit(_worker_run, s.canonical_json(), str(out_dir), record) for s in todo]
+                futures = {pool.submit(_worker_run, s.canonical_json(), str(out_dir), record): s for s in todo}
                 try:
                     for future in cf.as_completed(futures):
-                        finished(future.result())
+                        try:
+                            result = future.result()
+                        except Exception as exc:  # the worker process died (crash, out of memory)
+                            result = _error_result(futures[future], exc)
+                        finished(result)
                 except KeyboardInterrupt:
                     for f in futures:
                         f.cancel()

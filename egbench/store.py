@@ -101,7 +101,10 @@ class ResultStore:
         return {k: json.loads(v) for k, v in self._db.execute("SELECT key, value FROM meta")}
 
     def finished_ids(self) -> set[str]:
-        return {row[0] for row in self._db.execute("SELECT trial_id FROM trials")}
+        """Trials with an outcome. Trials that ended in an error (a bug, a missing library, a broken folder) are
+        not finished: the next run of the suite tries them again and replaces their row."""
+        rows = self._db.execute("SELECT trial_id FROM trials WHERE failure IS NULL OR failure NOT LIKE 'error:%'")
+        return {row[0] for row in rows}
 
     def add(self, result: TrialResult) -> None:
         spec = result.spec

@@ -11,6 +11,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from egbench.errors import ConfigError
+from egbench.folders import resolve_arm, resolve_gripper
 from egbench.protocol import PRESETS, resolve_protocol
 from egbench.registry import Registry
 from egbench.seeding import derive_seed
@@ -149,17 +150,21 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
                 registry.check_name(kind, ref.name)
             except ConfigError as exc:
                 errors.append(f"{loaded.where(field, i, 'name')} {field}.{i}.name: {exc}")
+    hardware: dict[int, dict[str, Any]] = {}  # per gripper entry: its folder's identity, part of every trial id
     for i, ref in enumerate(suite.grippers):
+        path = str((loaded.path.parent / Path(ref.path).expanduser()).resolve()) if ref.path else None
+        entry: dict[str, Any] = {"path": path} if path else {}
+        try:
+            entry["content_hash"] = resolve_gripper(registry, ref.name, path).content_hash
+        except ConfigError as exc:
+            field = "path" if path else "name"
+            errors.append(f"{loaded.where('grippers', i, field)} grippers.{i}.{field}: {exc}")
         if ref.arm != "floating":
             try:
-                registry.check_name("arms", ref.arm)
+                entry["arm_content_hash"] = resolve_arm(registry, ref.arm).content_hash
             except ConfigError as exc:
                 errors.append(f"{loaded.where('grippers', i, 'arm')} grippers.{i}.arm: {exc} (or 'floating')")
-        if ref.path is None:
-            try:
-                registry.check_name("grippers", ref.name)
-            except ConfigError as exc:
-                errors.append(f"{loaded.where('grippers', i, 'name')} grippers.{i}.name: {exc}")
+        hardware[i] = entry
     if errors:
         raise ConfigError("\n".join(errors))
 
@@ -191,7 +196,7 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
 
     specs = []
     for si, sim in enumerate(suite.simulators):
-        for grip in suite.grippers:
+        for gripper_index, grip in enumerate(suite.grippers):
             for gi, gen in enumerate(suite.generators):
                 for ii, ik in enumerate(suite.ik_solvers):
                     for set_name, obj, set_options in objects:
@@ -201,9 +206,7 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
                                 "generator": options[f"generators:{gi}"],
                                 "ik_solver": options[f"ik_solvers:{ii}"],
                                 "object_set": set_options,
-                                "gripper": {"path": str((loaded.path.parent / Path(grip.path).expanduser()).resolve())}
-                                if grip.path
-                                else {},
+                                "gripper": hardware[gripper_index],
                             }
                             specs.append(
                                 TrialSpec(

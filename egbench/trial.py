@@ -13,7 +13,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from egbench.arm import Arm
-from egbench.geometry import interpolate_poses, invert, make_transform, min_jerk
+from egbench.geometry import apply, interpolate_poses, invert, make_transform, min_jerk
 from egbench.gripper import Gripper
 from egbench.metrics import cloud_frame, gqs
 from egbench.pointcloud import estimate_normals, farthest_point_sampling
@@ -202,11 +202,21 @@ def wrist_path(plan: GraspPlan, settings: ProtocolSettings) -> tuple[np.ndarray,
 
 
 def arm_reaches(arm: Arm | None, gripper: Gripper, plan: GraspPlan, settings: ProtocolSettings) -> bool:
-    """Whether the arm can put the wrist at the pre-grasp, grasp and lifted poses (always, when floating)."""
+    """Whether the arm can follow the wrist from pre-grasp through the approach and the lift (always, when
+    floating). Each pose is solved from the last, as the scene does while executing."""
     if arm is None:
         return True
+    T_pre, T_grasp, T_lifted = wrist_path(plan, settings)
+    fractions = np.linspace(0.0, 1.0, 5)
+    path = [*interpolate_poses(T_pre, T_grasp, fractions), *interpolate_poses(T_grasp, T_lifted, fractions[1:])]
     T_root_palm = invert(gripper.T_palm_root)
-    return all(arm.reached(arm.ik(T @ T_root_palm)) for T in wrist_path(plan, settings))
+    q = None
+    for T in path:
+        result = arm.ik(T @ T_root_palm, seeds=None if q is None else [q])
+        if not arm.reached(result):
+            return False
+        q = result[0]
+    return True
 
 
 def plan_grasp(
@@ -256,6 +266,7 @@ def run_trial(
         settle(scene, settings)
     with _timed(timings, "observe"):
         cloud = observe(scene, settings, scene_rng)
+        T_object_world = scene.object_pose()
     out["cloud"] = cloud
     if len(cloud.points) == 0:
         return {**out, "failure": FailureReason.GENERATOR_EMPTY, "detail": "object not visible to the camera"}
@@ -266,14 +277,17 @@ def run_trial(
         return {**out, "failure": FailureReason.GENERATOR_EMPTY}
     with _timed(timings, "ik"):
         contact_set, plan, arm_ok = plan_grasp(sets, gripper, ik, cloud, settings, arm)
-    centre, scale = cloud_frame(cloud.points)
-    executed_gqs = float(gqs(contact_set.points[None], contact_set.normals[None], centre, scale)[0])
-    out.update(executed=contact_set, plan=plan, gqs=executed_gqs, generator_score=contact_set.score)
+    # GQS in the object's true frame (centre and radius of the mesh), not the partial cloud's: the same contacts
+    # score the same from any view.
+    centre, scale = cloud_frame(apply(T_object_world, asset.vertices))
+    set_gqs = float(gqs(contact_set.points[None], contact_set.normals[None], centre, scale)[0])
+    out.update(executed=contact_set, plan=plan, proposed_gqs=set_gqs, generator_score=contact_set.score)
     out["ik_residual_mm"] = float(plan.residual_per_finger.mean() * 1000)
     if not plan.reachable:
         return {**out, "failure": FailureReason.IK_UNREACHABLE, "detail": "the hand cannot reach the contacts"}
     if not arm_ok:
         return {**out, "failure": FailureReason.IK_UNREACHABLE, "detail": f"the {arm.name} cannot reach the wrist"}
+    out["gqs"] = set_gqs  # the GQS of executed sets only, as the paper reports it
     with _timed(timings, "execute"):
         outcome = execute(scene, gripper, asset, plan, settings, trace)
     out["outcome"] = outcome

@@ -39,11 +39,21 @@ class WorkspaceIndex:
         return best
 
 
+DEFAULT_ROWS = 4096
+WORKSPACE_VERSION = 1  # bump when the sampling or the kinematics change: old cache files are then ignored
+
+
+def workspace_index(gripper: Gripper, rows: int = DEFAULT_ROWS, seed: int = 0) -> WorkspaceIndex:
+    """The workspace of a gripper with its signature KD-tree, built once per process (and from the disk cache)."""
+    return _workspace_index(gripper, rows, seed)
+
+
 @lru_cache(maxsize=32)
-def workspace_index(gripper: Gripper, rows: int = 4096, seed: int = 0) -> WorkspaceIndex:
+def _workspace_index(gripper: Gripper, rows: int, seed: int) -> WorkspaceIndex:
     from scipy.spatial import cKDTree
 
-    tips, actuators = gripper.workspace(rows, seed)
+    workspace = fingertip_workspace(gripper, rows=rows, seed=seed)
+    tips, actuators = workspace.tips_palm, workspace.actuators
     pads = gripper.fingertip_normals_palm(actuators)
     pairs = list(itertools.combinations(range(gripper.n_fingers), 2))
     index = WorkspaceIndex(tips, pads, actuators, pairs, None)
@@ -79,7 +89,7 @@ def cache_dir() -> Path:
 def simulated_tips(gripper: Gripper, scene, actuators: np.ndarray, settle_s: float = 0.4) -> np.ndarray:
     """Fingertips (palm frame) after driving a simulated gripper from open to each actuator row and letting it come
     to rest, so closed loops are closed by the backend's own constraint solver: (L, A) → (L, N, 3)."""
-    from egbench.geometry import apply, invert, make_transform
+    from egbench.geometry import apply, invert, make_transform, min_jerk
 
     T_palm_world = make_transform(np.eye(3), np.array([0.0, 0.0, 1.0]))  # high above the table
     T_world_palm = invert(T_palm_world)
@@ -87,11 +97,8 @@ def simulated_tips(gripper: Gripper, scene, actuators: np.ndarray, settle_s: flo
     for i, a in enumerate(actuators):
         scene.set_gripper(T_palm_world, gripper.open_actuators)
         steps = 20
-        for k in range(1, steps + 1):  # a ramp: light linkages open up under a step change
-            s = k / steps
-            scene.command(
-                T_palm_world, gripper.open_actuators + (10 * s**3 - 15 * s**4 + 6 * s**5) * (a - gripper.open_actuators)
-            )
+        for s in min_jerk(np.arange(1, steps + 1) / steps):  # a ramp: light linkages open up under a step change
+            scene.command(T_palm_world, gripper.open_actuators + s * (a - gripper.open_actuators))
             scene.step(settle_s / 2 / steps)
         scene.step(settle_s / 2)
         out[i] = apply(T_world_palm, scene.fingertips_world())
@@ -103,7 +110,7 @@ def fingertip_workspace(
 ) -> Workspace:
     """Sample actuator space (scrambled Sobol), run the model to rest, record the fingertips; cached on disk by
     the gripper folder's content hash, the backend, the row count and the seed."""
-    path = cache_dir() / f"{gripper.name}-{gripper.content_hash}-{backend}-{rows}-{seed}.npz"
+    path = cache_dir() / f"{gripper.name}-{gripper.content_hash}-{backend}-{rows}-{seed}-v{WORKSPACE_VERSION}.npz"
     if use_cache and path.is_file():
         with np.load(path) as data:
             return Workspace(gripper.name, gripper.content_hash, backend, seed, data["tips_palm"], data["actuators"])
@@ -122,9 +129,11 @@ def fingertip_workspace(
     workspace = Workspace(gripper.name, gripper.content_hash, backend, seed, tips, actuators)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".tmp.npz")
-        np.savez_compressed(tmp, tips_palm=tips, actuators=actuators)
-        tmp.replace(path)  # atomic: a crash never leaves half a cache file
+        import tempfile
+
+        with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npz", delete=False) as tmp:
+            np.savez_compressed(tmp, tips_palm=tips, actuators=actuators)
+        Path(tmp.name).replace(path)  # atomic: concurrent writers or a crash never leave half a cache file
     return workspace
 
 

@@ -65,7 +65,7 @@ def _run(args: list[str], site: Path, cwd: Path) -> subprocess.CompletedProcess[
 def test_plugins_lists_the_example_distribution(site: Path, tmp_path: Path) -> None:
     proc = _run([*EGBENCH, "plugins"], site, tmp_path)
     assert proc.returncode == 0, proc.stderr
-    for name in ("antipodal_example", "cubes_example"):
+    for name in ("antipodal_example", "cubes_example", "tri_jaw"):
         rows = [line for line in proc.stdout.splitlines() if f" {name} " in line]
         assert len(rows) == 1, proc.stdout
         assert DISTRIBUTION in rows[0], rows[0]
@@ -76,6 +76,9 @@ def test_shipped_example_suite_validates(site: Path, tmp_path: Path) -> None:
     proc = _run([*EGBENCH, "validate", str(EXAMPLE / "suite.yaml")], site, tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "ok, 12 trials" in proc.stdout
+    proc = _run([*EGBENCH, "validate", str(EXAMPLE / "tri_jaw_suite.yaml")], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "ok, 4 trials" in proc.stdout
 
 
 def test_suite_runs_with_the_example_plugins(site: Path, tmp_path: Path) -> None:
@@ -132,7 +135,7 @@ def test_generator_is_deterministic_and_fits_every_gripper(site: Path, tmp_path:
 
         cls = registry.get("contact_generators", "antipodal_example")
         generator = cls(cls.Config(candidates=64, top_k=5))
-        for name in ("parallel_jaw", "barrett_bh8_280"):
+        for name in ("parallel_jaw", "barrett_bh8_280", "tri_jaw"):
             gripper = resolve_gripper(registry, name)
             a = generator.propose(cloud, gripper, np.random.default_rng(3))
             b = generator.propose(cloud, gripper, np.random.default_rng(3))
@@ -146,3 +149,65 @@ def test_generator_is_deterministic_and_fits_every_gripper(site: Path, tmp_path:
     proc = _run([sys.executable, "-c", script], site, tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.strip() == "ok"
+
+
+# --- the tri_jaw gripper: a gripper added by data alone, found only through the distribution's entry point ---
+
+
+def test_gripper_list_shows_the_example_gripper(site: Path, tmp_path: Path) -> None:
+    assert not (EXAMPLE.parents[1] / "grippers" / "tri_jaw").exists()  # not one of egbench's own grippers
+    proc = _run([*EGBENCH, "gripper", "list"], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if " tri_jaw " in line]
+    assert len(rows) == 1, proc.stdout
+    cells = [c.strip() for c in rows[0].strip("│ ").split("│")]
+    # name, fingers, actuators, joints, closed loops, source, distribution
+    assert cells[:5] == ["tri_jaw", "3", "1", "3", "0"], cells
+    assert cells[-1] == DISTRIBUTION, cells
+    # The folder egbench opens is the installed package data, not the source tree.
+    script = textwrap.dedent(
+        """\
+        from pathlib import Path
+
+        from egbench.gripper import Gripper
+        from egbench.registry import Registry
+
+        registry = Registry.default()
+        folder = registry.get("grippers", "tri_jaw")  # what the entry point names: a Traversable of the folder
+        assert isinstance(folder, Path), type(folder)
+        gripper = Gripper.load(folder)
+        print(registry.info("grippers", "tri_jaw").distribution)
+        print(gripper.folder.resolve())
+        print(sorted(p.name for p in gripper.folder.iterdir()))
+        """
+    )
+    proc = _run([sys.executable, "-c", script], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    distribution, folder, names = proc.stdout.strip().splitlines()
+    assert distribution == DISTRIBUTION
+    assert Path(folder) == (site / "egbench_example" / "grippers" / "tri_jaw").resolve()
+    assert names == str(sorted(["CHANGELOG.md", "LICENSE", "README.md", "gripper.yaml", "tri_jaw.urdf"]))
+
+
+def test_suite_runs_with_the_example_gripper(site: Path, tmp_path: Path) -> None:
+    # examples/egbench-example-plugin/tri_jaw_suite.yaml: primitives box_000 and cylinder_001, 2 trials each.
+    suite = EXAMPLE / "tri_jaw_suite.yaml"
+    out = tmp_path / "out"
+    proc = _run([*EGBENCH, "run", str(suite), "--out", str(out), "--no-record"], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    db = sqlite3.connect(out / "results.sqlite")
+    try:
+        rows = db.execute("SELECT gripper, object_name, success, failure FROM trials").fetchall()
+        meta = dict(db.execute("SELECT key, value FROM meta").fetchall())
+    finally:
+        db.close()
+    assert len(rows) == 4, rows
+    assert {r[0] for r in rows} == {"tri_jaw"}, rows
+    assert sorted({r[1] for r in rows}) == ["box_000", "cylinder_001"], rows
+    # The gripper's data is tuned to grasp these (3 or 4 of the 4 when it was written); one success keeps slack.
+    assert sum(r[2] for r in rows) >= 1, rows
+    plugins = {(p["group"], p["name"]): p["distribution"] for p in json.loads(meta["plugins"])}
+    assert plugins[("egbench.grippers", "tri_jaw")] == DISTRIBUTION, plugins
+    proc = _run([*EGBENCH, "results", str(out)], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert " tri_jaw " in proc.stdout, proc.stdout

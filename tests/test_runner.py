@@ -73,20 +73,40 @@ def test_killed_run_resumes_without_losing_finished_trials(tmp_path):
     assert _count(out) == 6
 
 
-def test_a_failing_trial_is_stored_as_an_error_and_the_suite_goes_on(tmp_path, registry):
+def test_a_failing_trial_is_stored_as_an_error_rerun_next_time_and_the_suite_goes_on(tmp_path, registry):
+    import trimesh
+
+    root = tmp_path / "ycb"
+    (root / "000_broken").mkdir(parents=True)
+    (root / "000_broken" / "000_broken.obj").write_text("this is not a mesh\n")
+    (root / "001_box").mkdir()
+    trimesh.creation.box(extents=[0.05, 0.05, 0.05]).export(root / "001_box" / "001_box.obj")
+    suite = write_suite(
+        tmp_path / "s.yaml", trials_per_object=1, object_sets=[{"name": "ycb", "options": {"root": str(root)}}]
+    )
+    out = tmp_path / "out"
+    first = run_suite(load_suite(suite), out, registry, record=False)
+    assert (first.ran, first.errors) == (2, 1)
+    store = ResultStore(out, create=False)
+    rows = {r["object_name"]: r for r in store.rows()}
+    store.close()
+    assert (
+        rows["000_broken"]["failure"] == "error:ConfigError"
+        and "cannot load mesh" in rows["000_broken"]["payload_json"]
+    )
+    assert not rows["001_box"]["failure"] or not rows["001_box"]["failure"].startswith("error:")
+    second = run_suite(load_suite(suite), out, registry, record=False)
+    assert (second.ran, second.skipped) == (1, 1)  # only the errored trial runs again
+    assert _count(out) == 2
+
+
+def test_a_broken_gripper_folder_is_rejected_before_any_trial(tmp_path, registry):
+    from egbench.errors import ConfigError
+
     bad_gripper = tmp_path / "broken_jaw"
     bad_gripper.mkdir()
     (bad_gripper / "gripper.yaml").write_text("name: broken_jaw\ndescription: missing.urdf\n")
-    suite = write_suite(
-        tmp_path / "s.yaml",
-        grippers=[{"name": "broken_jaw", "path": str(bad_gripper)}, "parallel_jaw"],
-        trials_per_object=1,
-    )
-    summary = run_suite(load_suite(suite), tmp_path / "out", registry, record=False)
-    assert summary.ran == 4
-    store = ResultStore(tmp_path / "out", create=False)
-    rows = list(store.rows())
-    store.close()
-    broken = [r for r in rows if r["gripper"] == "broken_jaw"]
-    assert len(broken) == 2 and all(r["failure"] == "error:ConfigError" for r in broken)
-    assert "palm" in broken[0]["payload_json"]  # the validation message is kept with the row
+    suite = write_suite(tmp_path / "s.yaml", grippers=[{"name": "broken_jaw", "path": str(bad_gripper)}])
+    with pytest.raises(ConfigError, match=r"grippers.0.path: .*gripper.yaml:\d+ palm: Field required"):
+        run_suite(load_suite(suite), tmp_path / "out", registry, record=False)
+    assert not (tmp_path / "out" / "results.sqlite").exists()

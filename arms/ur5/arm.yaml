@@ -9,3 +9,7 @@ kp: 3000.0
 max_force: 300.0
 position_tolerance: 0.002     # m: an arm pose this far from the wrist target is unreachable
 orientation_tolerance: 0.02   # rad
+ik_seeds:   # other starting points for the IK: tool down over the table, elbow up, both shoulder turns
+  - [0.0, -1.9, 1.9, -1.5707963, -1.5707963, 0.0]
+  - [0.0, -1.2, 1.2, -1.5707963, -1.5707963, 0.0]
+  - [-1.5707963, -1.9, 1.9, -1.5707963, -1.5707963, 0.0]

@@ -90,9 +90,16 @@ def run(
     console.print(render_table(summarise(store.rows())))
     store.close()
     console.print(f"results: {out_dir / 'results.sqlite'}")
+    if summary.errors:
+        console.print(
+            f"{summary.errors} trials ended in an error (see `egbench results {out_dir}`); they are not counted as "
+            "finished and run again next time"
+        )
     if summary.interrupted:
         console.print("interrupted: every finished trial is stored; run the same command again to resume")
         raise typer.Exit(130)
+    if summary.errors:
+        raise typer.Exit(1)
 
 
 @app.command()

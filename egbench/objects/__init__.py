@@ -23,7 +23,10 @@ def load_mesh(path: Path, scale: np.ndarray | float = 1.0) -> tuple[np.ndarray, 
     except Exception as exc:
         raise ConfigError(f"{path}: cannot load mesh: {exc}") from exc
     vertices = np.asarray(loaded.vertices, float) * np.asarray(scale, float)
-    return vertices, np.asarray(loaded.faces, np.int64)
+    faces = np.asarray(loaded.faces, np.int64)
+    if len(faces) < 4 or np.ptp(vertices, axis=0).min() <= 0:
+        raise ConfigError(f"{path}: cannot load mesh: no solid triangle mesh in the file")
+    return vertices, faces
 
 
 def mass_from_volume(vertices: np.ndarray, faces: np.ndarray, density: float = DEFAULT_DENSITY) -> float:

@@ -162,6 +162,7 @@ class MujocoScene:
 
         self.model = spec.compile()
         self.data = mj.MjData(self.model)
+        self._clock = 0.0
         m, p = self.model, self._prefix
         if self.arm is None:
             self._root_qpos = m.jnt_qposadr[m.body_jntadr[m.body(g.root_link).id]]
@@ -212,6 +213,7 @@ class MujocoScene:
             self._build(asset)
         else:
             self._mj.mj_resetData(self.model, self.data)
+            self._clock = 0.0
             self._park()
 
     def place_object(self, T_object_world: np.ndarray) -> None:
@@ -266,8 +268,11 @@ class MujocoScene:
         self.data.ctrl[self._drive_act] = self.gripper.joint_targets(actuators)
 
     def step(self, seconds: float) -> None:
-        n = max(1, round(seconds / self.model.opt.timestep))
-        self._mj.mj_step(self.model, self.data, nstep=n)
+        # Step to an absolute clock, so phases last what the protocol says whatever timestep divides them.
+        self._clock = max(self._clock, self.data.time) + seconds
+        n = round((self._clock - self.data.time) / self.model.opt.timestep)
+        if n > 0:
+            self._mj.mj_step(self.model, self.data, nstep=n)
 
     def object_pose(self) -> np.ndarray:
         b = self._obj_body
