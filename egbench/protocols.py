@@ -10,6 +10,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from egbench.arm import Arm
 from egbench.gripper import Gripper
 from egbench.types import ContactSet, GraspPlan, ObjectAsset, ObjectCloud
 
@@ -50,7 +51,8 @@ class Scene(Protocol):
 
 
 class Simulator(Protocol):
-    def make_scene(self, gripper: Gripper, camera: dict[str, Any]) -> Scene: ...
+    def make_scene(self, gripper: Gripper, camera: dict[str, Any], arm: Arm | None = None) -> Scene:
+        """A scene with the gripper floating (wrist pose driven directly) or mounted on ``arm``'s flange."""
 
 
 class ContactGenerator(Protocol):

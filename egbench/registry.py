@@ -25,7 +25,7 @@ GROUPS: dict[str, str] = {
 }
 
 # The distribution that usually provides a plugin, for the "is it installed?" hint.
-_KNOWN_DISTRIBUTIONS = {"pybullet": "egbench[pybullet]", "sapien": "egbench-sapien", "pssn": "egbench-pssn"}
+_KNOWN_DISTRIBUTIONS = {"pybullet": "egbench-pybullet", "sapien": "egbench-sapien", "pssn": "egbench-pssn"}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -27,6 +27,7 @@ from egbench.suite import LoadedSuite, expand
 from egbench.types import FailureReason, TrialResult, TrialSpec
 
 RECORDINGS = "recordings"
+MAX_SCENES = 2  # per worker; trials are sorted so that those sharing a scene run together
 
 
 class WorkerContext:
@@ -38,8 +39,16 @@ class WorkerContext:
 
     def _cached(self, key: tuple, build: Callable[[], Any]) -> Any:
         if key not in self._cache:
+            if key[0] == "scene":
+                self._evict_scenes(keep=MAX_SCENES - 1)
             self._cache[key] = build()
         return self._cache[key]
+
+    def _evict_scenes(self, keep: int) -> None:
+        """Close the oldest scenes (each holds a compiled model and a GL context) beyond ``keep``."""
+        scenes = [k for k in self._cache if k[0] == "scene"]
+        for key in scenes[: max(0, len(scenes) - keep)]:
+            self._cache.pop(key).close()
 
     def _plugin(self, kind: str, name: str, options: dict[str, Any]) -> Any:
         def build():
@@ -51,9 +60,7 @@ class WorkerContext:
 
     def close(self) -> None:
         """Close every scene this process built (renderers hold GL contexts)."""
-        for key, value in list(self._cache.items()):
-            if key[0] == "scene":
-                value.close()
+        self._evict_scenes(keep=0)
         self._cache.clear()
 
     def arm(self, spec: TrialSpec) -> Arm | None:

@@ -80,6 +80,16 @@ class ResultStore:
             raise StoreError(f"{directory}: no results store ({FILENAME}); run a suite into it first")
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._db = sqlite3.connect(self.path, timeout=30)
+        try:
+            self._open()
+        except sqlite3.Error as exc:
+            self._db.close()
+            raise StoreError(f"{self.path}: not a readable egbench results store ({exc})") from exc
+        except StoreError:
+            self._db.close()
+            raise
+
+    def _open(self) -> None:
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=FULL")
         with self._db:

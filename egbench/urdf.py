@@ -71,6 +71,8 @@ class UrdfTree:
         links = [link.get("name") for link in root.findall("link")]
         joints = []
         for j in root.findall("joint"):
+            if j.find("parent") is None or j.find("child") is None or not j.get("name") or not j.get("type"):
+                raise ConfigError(f"{path}: joint {j.get('name')!r} needs a name, a type, <parent> and <child>")
             axis_el = j.find("axis")
             axis = np.array([float(v) for v in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split()])
             limit = j.find("limit")

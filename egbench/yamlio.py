@@ -24,16 +24,21 @@ _PositionLoader.yaml_implicit_resolvers = {
 }
 
 
-def _walk(node: yaml.Node, path: tuple[Any, ...], positions: Positions) -> None:
+def _walk(node: yaml.Node, path: tuple[Any, ...], positions: Positions, source: str) -> None:
     positions[path] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
+        seen: dict[Any, int] = {}
         for key_node, value_node in node.value:
             key = key_node.value
+            line = key_node.start_mark.line + 1
+            if key in seen:
+                raise ConfigError(f"{source}:{line}: duplicate key {key!r} (first on line {seen[key]})")
+            seen[key] = line
             positions[(*path, key)] = key_node.start_mark.line + 1
-            _walk(value_node, (*path, key), positions)
+            _walk(value_node, (*path, key), positions, source)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            _walk(item, (*path, i), positions)
+            _walk(item, (*path, i), positions, source)
 
 
 def load_yaml(path: Path) -> tuple[Any, Positions]:
@@ -57,7 +62,7 @@ def load_yaml_text(text: str, source: str) -> tuple[Any, Positions]:
         raise ConfigError(f"{source}: malformed YAML: {exc}") from exc
     positions: Positions = {}
     if node is not None:
-        _walk(node, (), positions)
+        _walk(node, (), positions, source)
     return data, positions
 
 

@@ -36,9 +36,9 @@ def _console():
 def run(
     suite: Annotated[Path, typer.Argument(help="suite YAML file")],
     out: Annotated[Path | None, typer.Option("--out", "-o", help="output directory (default: the suite's)")] = None,
-    workers: Annotated[int | None, typer.Option(help="worker processes (default: the suite's)")] = None,
+    workers: Annotated[int | None, typer.Option(min=1, help="worker processes (default: the suite's)")] = None,
     record: Annotated[bool, typer.Option("--record/--no-record", help="write a rerun .rrd per trial")] = True,
-    limit: Annotated[int | None, typer.Option(help="run at most this many unfinished trials")] = None,
+    limit: Annotated[int | None, typer.Option(min=0, help="run at most this many unfinished trials")] = None,
 ) -> None:
     """Run a suite; trials already in the output directory's store are skipped."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
@@ -246,7 +246,7 @@ def _gripper(name: str):
 @gripper_app.command("workspace")
 def gripper_workspace(
     name: Annotated[str, typer.Argument(help="registered gripper name, or a gripper folder")],
-    rows: Annotated[int, typer.Option("--rows", "-L", help="actuator samples (rows of the workspace)")] = 4096,
+    rows: Annotated[int, typer.Option("--rows", "-L", min=1, help="actuator samples (rows of the workspace)")] = 4096,
     seed: Annotated[int, typer.Option(help="seed of the scrambled Sobol sampling")] = 0,
     backend: Annotated[str, typer.Option(help="'kinematic' or a simulator plugin (runs the model to rest)")] = (
         "kinematic"
@@ -279,7 +279,7 @@ def gripper_workspace(
 def gripper_show(
     name: Annotated[str, typer.Argument(help="registered gripper name, or a gripper folder")],
     rrd: Annotated[Path | None, typer.Option(help="write a rerun recording of the workspace sweep here")] = None,
-    rows: Annotated[int, typer.Option(help="workspace rows in the recording")] = 512,
+    rows: Annotated[int, typer.Option(min=1, help="workspace rows in the recording")] = 512,
 ) -> None:
     """Summarise a gripper; optionally record it sweeping its workspace (with the workspace cloud per finger)."""
     from rich.table import Table
@@ -328,6 +328,11 @@ def main() -> None:
             raise
         print(f"egbench: error: {exc}", file=sys.stderr)
         sys.exit(exc.exit_code)
+    except OSError as exc:  # an output path that cannot be written, a full disk
+        if os.environ.get("EGBENCH_DEBUG"):
+            raise
+        print(f"egbench: error: {exc}", file=sys.stderr)
+        sys.exit(1)
 
 
 if __name__ == "__main__":

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from egbench.errors import ConfigError
 from egbench.objects import make_asset, name_seed
@@ -15,18 +17,21 @@ SHAPES = ("box", "cylinder", "sphere", "capsule", "ellipsoid")
 class PrimitivesConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     count: int = Field(10, ge=1, le=10000, description="how many objects the set lists")
-    shapes: list[str] = Field(list(SHAPES), description=f"subset of {SHAPES}")
+    shapes: list[Literal["box", "cylinder", "sphere", "capsule", "ellipsoid"]] = Field(list(SHAPES), min_length=1)
     min_size: float = Field(0.04, gt=0, description="smallest dimension drawn (m)")
     max_size: float = Field(0.075, gt=0, description="largest dimension drawn (m)")
+
+    @model_validator(mode="after")
+    def _sizes_ordered(self) -> PrimitivesConfig:
+        if self.min_size > self.max_size:
+            raise ValueError(f"min_size {self.min_size} is larger than max_size {self.max_size}")
+        return self
 
 
 class PrimitiveObjectSet:
     Config = PrimitivesConfig
 
     def __init__(self, config: PrimitivesConfig, seed: int):
-        bad = sorted(set(config.shapes) - set(SHAPES))
-        if bad:
-            raise ConfigError(f"primitives options.shapes: unknown {bad}; known: {', '.join(SHAPES)}")
         self.config = config
         self.seed = seed
 
