@@ -43,9 +43,10 @@ def test_missing_suite_file_is_one_line(tmp_path):
 def test_plugins_lists_builtins_with_distribution():
     out = egbench("plugins")
     assert out.returncode == 0
-    for name in ("mujoco", "random", "analytic", "primitives", "pybullet_data", "ycb", "parallel_jaw"):
-        assert name in out.stdout
-    assert "egbench" in out.stdout and "failed" not in out.stdout
+    rows = {line.split("│")[1].strip(): line for line in out.stdout.splitlines() if line.count("│") >= 5}
+    for name in ("mujoco", "random", "analytic", "primitives", "pybullet_data", "ycb", "parallel_jaw", "ur5"):
+        cells = [c.strip() for c in rows[name].split("│")]
+        assert cells[3] == "egbench" and cells[5] == "ok", rows[name]
 
 
 def test_gripper_list_shows_the_builtins():
@@ -110,3 +111,10 @@ def test_gripper_workspace_and_show(tmp_path):
 def test_unknown_gripper_is_one_line():
     out = egbench("gripper", "show", "rooth")
     assert out.returncode == 2 and "unknown gripper 'rooth'" in out.stderr and "Did you mean 'ruth'?" in out.stderr
+
+
+def test_a_corrupt_store_is_one_line(tmp_path):
+    (tmp_path / "results.sqlite").write_bytes(b"not a database at all" * 100)
+    out = egbench("results", tmp_path)
+    assert out.returncode == 1 and "not a readable egbench results store" in out.stderr
+    assert "Traceback" not in out.stderr

@@ -27,8 +27,8 @@ def test_barrett_counts_and_couplings():
     g = Gripper.load(REPO / "grippers" / "barrett_bh8_280")
     assert (g.n_fingers, g.n_actuators, len(g.movable_joints)) == (3, 4, 8)
     q = dict(zip(g.driven_joints, g.joint_targets(np.array([0.5, 1.0, 2.0, 0.3])), strict=True))
-    assert q["f2_spread"] == pytest.approx(0.5) and q["f1_distal"] == pytest.approx(0.343)
-    assert q["f2_distal"] == pytest.approx(0.686)
+    assert q["f2_spread"] == pytest.approx(0.5) and q["f1_distal"] == pytest.approx(0.344262)
+    assert q["f2_distal"] == pytest.approx(0.688524)
 
 
 def test_parallel_jaw_opening_matches_its_actuator():

@@ -154,3 +154,16 @@ def test_ruth_palm_loop_stays_closed_at_rest_and_while_the_palm_sweeps(camera, r
         start = target
     assert worst < 1e-4  # 0.1 mm
     scene.close()
+
+
+def test_outcome_does_not_depend_on_recording_or_on_what_ran_before(tmp_path, registry):
+    from egbench.runner import WorkerContext
+    from egbench.suite import expand, load_suite
+
+    specs = expand(load_suite(write_suite(tmp_path / "s.yaml", trials_per_object=1)), registry)
+    fresh = WorkerContext(registry).run(specs[1], None, record=False)
+    reused = WorkerContext(registry)
+    reused.run(specs[0], None, record=False)  # another object first: the scene is rebuilt, then reused
+    recorded = reused.run(specs[1], tmp_path, record=True)
+    key = lambda r: (r.success, r.failure, r.gqs, r.ik_error_mm, r.details.get("sim_steps"))  # noqa: E731
+    assert key(fresh) == key(recorded)

@@ -13,11 +13,11 @@ targets, which fails the day the authored model meets them (then tighten its bou
 
 Measured (4096 rows, seed 0; extents along palm x / y / z, difference relative to the real model):
 
-    real ↔ ours                          Chamfer   extents ours (mm)       extents real (mm)       difference
-    barrett_bh8_282 ↔ barrett_bh8_280    35.49 mm  128.3 / 110.3 / 201.8   352.0 / 302.6 / 100.3   64 / 64 / 101 %
-    robotiq_3f ↔ robotiq_3f               2.25 mm  167.6 / 110.5 /  54.7   169.9 / 125.6 /  55.3    1 / 12 /   1 %
-    kinova_kg3 ↔ kinova_kg3               0.16 mm   67.8 / 182.5 /  31.0    68.0 / 183.9 /  32.0    0 /  1 /   3 %
-    allegro ↔ four_finger                34.90 mm  114.8 / 130.8 / 190.1   187.8 / 155.0 / 222.7   39 / 16 /  15 %
+    real ↔ ours                          Chamfer   extents ours (mm)       extents real (mm)       difference (%)
+    barrett_bh8_282 ↔ barrett_bh8_280     0.14 mm  352.2 / 302.8 / 100.3   352.0 / 302.6 / 100.3    0.1 /  0.1 /   0.0
+    robotiq_3f ↔ robotiq_3f               2.35 mm  123.6 / 106.9 /  39.5   125.8 / 126.2 /  40.6    1.8 / 15.3 /   2.9
+    kinova_kg3 ↔ kinova_kg3               0.16 mm   67.8 / 182.5 /  31.0    68.0 / 183.9 /  32.0    0.4 /  0.8 /   3.1
+    allegro ↔ four_finger                34.90 mm  114.8 / 130.8 / 190.1   187.8 / 155.0 / 222.7   38.9 / 15.6 /  14.7
 """
 
 from __future__ import annotations
@@ -59,20 +59,19 @@ class Pair:
 
 
 PAIRS = [
+    Pair("barrett_bh8_282", "barrett_bh8_280"),
     Pair(
-        "barrett_bh8_282",
-        "barrett_bh8_280",
-        # Measured 35.49 mm, extents 64 / 64 / 101 % off.
-        chamfer_mm=37.5,
-        extent_pct=(67.0, 67.0, 106.0),
+        "robotiq_3f",
+        "robotiq_3f",
+        # Measured 2.35 mm (meets the target), extents 2 / 15.3 / 3 % off.
+        extent_pct=(TARGET_EXTENT_PCT, 16.5, TARGET_EXTENT_PCT),
         why=(
-            "ours' medial zero is the finger upright, the real BH8-282's is the finger lying flat, pointing out of "
-            "the palm: the same 0..2.44 rad flexion reaches a quarter turn further in ours (with that offset removed "
-            "the Chamfer distance would be 9.2 mm). Ours also has the flexion axes 2 cm above the palm face (real: "
-            "1 mm below it) and straight distal links (real: bent 39° inwards)"
+            "the real model's scissor joints turn fingers 1 and 2 about the palm's x axis, tilting them sideways, "
+            "ours turn them about the palm normal: open, the real tips sweep +-26 mm in y, ours +-3 mm (closed, both "
+            "about +-18 mm), so ours' workspace is 15.3 % narrower in y. Per finger: 3.5 mm for fingers 1 and 2, "
+            "0.2 mm for finger 3"
         ),
     ),
-    Pair("robotiq_3f", "robotiq_3f"),  # the real scissor joints tilt fingers 1, 2 sideways, ours turn them: y -12 %
     Pair("kinova_kg3", "kinova_kg3"),
     Pair(
         "allegro",

@@ -120,3 +120,24 @@ def test_a_gripper_path_is_relative_to_the_suite_file(tmp_path, registry):
     path = write_suite(tmp_path / "suites" / "s.yaml", grippers=[{"name": "my_jaw", "path": "../my_jaw"}])
     spec = expand(load_suite(path), registry)[0]
     assert spec.plugin_options["gripper"]["path"] == str(tmp_path / "my_jaw")
+
+
+def test_duplicate_keys_are_an_error_not_a_silent_override(tmp_path):
+    path = tmp_path / "dup.yaml"
+    path.write_text("name: x\ntrials_per_object: 5\nseed: 1\ntrials_per_object: 1\n")
+    with pytest.raises(ConfigError, match=r"dup.yaml:4: duplicate key 'trials_per_object' \(first on line 2\)"):
+        load_suite(path)
+
+
+def test_object_set_options_are_checked(tmp_path, registry):
+    sets = [{"name": "primitives", "count": 2, "options": {"min_size": 0.09, "max_size": 0.05, "shapes": []}}]
+    with pytest.raises(ConfigError) as exc:
+        expand(load_suite(write_suite(tmp_path / "s.yaml", object_sets=sets)), registry)
+    assert "object_sets.0.options.shapes" in str(exc.value)
+
+
+def test_every_shipped_suite_is_valid(registry):
+    from conftest import REPO
+
+    for path in sorted((REPO / "suites").glob("*.yaml")):
+        assert expand(load_suite(path), registry), path

@@ -14,7 +14,7 @@
   <!-- finger 1 -->
   <joint name="f1_scissor" type="revolute">
     <parent link="palm"/><child link="f1_base"/>
-    <origin xyz="-0.0455 -0.036 0.0214" rpy="0 0 3.1416"/><axis xyz="0 0 -1"/><limit lower="-0.1784" upper="0.192" effort="10" velocity="2"/>
+    <origin xyz="-0.0455 -0.036 0.0214" rpy="0 0 3.1415927"/><axis xyz="0 0 -1"/><limit lower="-0.1784" upper="0.192" effort="10" velocity="2"/>
   </joint>
   <link name="f1_base">
     <inertial><origin xyz="0 0 0.01" rpy="0 0 0"/><mass value="0.05"/><inertia ixx="5.417e-06" iyy="5.417e-06" izz="7.500e-06" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -26,9 +26,9 @@
     <origin xyz="0 0 0.02" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="1.2218" effort="10" velocity="2"/>
   </joint>
   <link name="f1_prox">
-    <inertial><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><mass value="0.08"/><inertia ixx="2.789e-05" iyy="2.573e-05" izz="9.840e-06" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></visual>
-    <collision><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></collision>
+    <inertial><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><mass value="0.08"/><inertia ixx="2.789e-05" iyy="2.573e-05" izz="9.840e-06" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></visual>
+    <collision><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></collision>
   </link>
   <joint name="f1_j2" type="revolute">
     <parent link="f1_prox"/><child link="f1_med"/>
@@ -52,7 +52,7 @@
   <!-- finger 2 -->
   <joint name="f2_scissor" type="revolute">
     <parent link="palm"/><child link="f2_base"/>
-    <origin xyz="-0.0455 0.036 0.0214" rpy="0 0 3.1416"/><axis xyz="0 0 1"/><limit lower="-0.1784" upper="0.192" effort="10" velocity="2"/>
+    <origin xyz="-0.0455 0.036 0.0214" rpy="0 0 3.1415927"/><axis xyz="0 0 1"/><limit lower="-0.1784" upper="0.192" effort="10" velocity="2"/>
   </joint>
   <link name="f2_base">
     <inertial><origin xyz="0 0 0.01" rpy="0 0 0"/><mass value="0.05"/><inertia ixx="5.417e-06" iyy="5.417e-06" izz="7.500e-06" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -64,9 +64,9 @@
     <origin xyz="0 0 0.02" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="1.2218" effort="10" velocity="2"/>
   </joint>
   <link name="f2_prox">
-    <inertial><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><mass value="0.08"/><inertia ixx="2.789e-05" iyy="2.573e-05" izz="9.840e-06" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></visual>
-    <collision><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></collision>
+    <inertial><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><mass value="0.08"/><inertia ixx="2.789e-05" iyy="2.573e-05" izz="9.840e-06" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></visual>
+    <collision><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></collision>
   </link>
   <joint name="f2_j2" type="revolute">
     <parent link="f2_prox"/><child link="f2_med"/>
@@ -102,9 +102,9 @@
     <origin xyz="0 0 0.02" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="1.2218" effort="10" velocity="2"/>
   </joint>
   <link name="f3_prox">
-    <inertial><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><mass value="0.08"/><inertia ixx="2.789e-05" iyy="2.573e-05" izz="9.840e-06" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></visual>
-    <collision><origin xyz="0.016618 0 0.023534" rpy="0 0.51049 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></collision>
+    <inertial><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><mass value="0.08"/><inertia ixx="2.789e-05" iyy="2.573e-05" izz="9.840e-06" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></visual>
+    <collision><origin xyz="0.016618 0 0.023534" rpy="0 0.51048832 0"/><geometry><box size="0.024 0.03 0.057306"/></geometry></collision>
   </link>
   <joint name="f3_j2" type="revolute">
     <parent link="f3_prox"/><child link="f3_med"/>

@@ -35,7 +35,9 @@ class AnalyticConfig(BaseModel):
     table_clearance: float = Field(0.01, ge=0, description="lowest height of the palm origin above the table (m)")
     approach_weight: float = Field(0.02, ge=0, description="pull of the approach axis onto the plane normal (m)")
     normal_weight: float = Field(0.02, ge=0, description="pull of each pad normal against the surface normal (m)")
-    max_pad_angle_deg: float = Field(60.0, gt=0, le=180, description="largest pad/surface misalignment reachable")
+    max_pad_angle_deg: float = Field(
+        90.0, gt=0, le=180, description="largest angle between a pad and the surface it pushes: 90 = not facing away"
+    )
 
 
 def contact_plane_normal(points: np.ndarray, object_centre: np.ndarray) -> np.ndarray:

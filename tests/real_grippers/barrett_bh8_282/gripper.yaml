@@ -8,19 +8,18 @@ source: third-party (../shared/assets/grippers/barrett_bh8_282)
 palm:
   link: bh_base_link
   xyz: [0.0, 0.0, 0.06]        # centre of the palm's flat top face (the palm mesh on the hand axis)
-  rpy: [0.0, 0.0, 3.1415927]   # half a turn about z: fixed finger 3 on -y, fingers 1 and 2 on +y, as in ours
   approach: [0.0, 0.0, 1.0]
 fingers:   # inner pad face of the distal link (bent 39 deg inwards), 1 cm from its tip; pad normal across it, inwards
-  - {name: f1, link: bh_finger_23_link, tip: [-0.0317, 0.0389, 0.0], pad_normal: [0.624, 0.781, 0.0]}
-  - {name: f2, link: bh_finger_13_link, tip: [-0.0317, 0.0389, 0.0], pad_normal: [0.624, 0.781, 0.0]}
+  - {name: f1, link: bh_finger_13_link, tip: [-0.0317, 0.0389, 0.0], pad_normal: [0.624, 0.781, 0.0]}
+  - {name: f2, link: bh_finger_23_link, tip: [-0.0317, 0.0389, 0.0], pad_normal: [0.624, 0.781, 0.0]}
   - {name: f3, link: bh_finger_33_link, tip: [-0.0317, 0.0389, 0.0], pad_normal: [0.624, 0.781, 0.0]}
 actuators:   # ours (spread, f1, f2, f3), ranges clipped to the URDF limits (flexion 2.443 -> 2.44)
   - {name: spread, joint: bh_j11_joint, range: [0.0, 3.1415927], open: 0.0, preshape: true}
-  - {name: f1, joint: bh_j22_joint, range: [0.0, 2.44], open: 0.0}
-  - {name: f2, joint: bh_j12_joint, range: [0.0, 2.44], open: 0.0}
+  - {name: f1, joint: bh_j12_joint, range: [0.0, 2.44], open: 0.0}
+  - {name: f2, joint: bh_j22_joint, range: [0.0, 2.44], open: 0.0}
   - {name: f3, joint: bh_j32_joint, range: [0.0, 2.44], open: 0.0}
 couplings:   # the URDF's four <mimic> joints (egbench's parser ignores <mimic>, so they are spelled out here)
   - {joint: bh_j21_joint, actuator: spread, a: 1.0}
-  - {joint: bh_j23_joint, actuator: f1, a: 0.344262295082}
-  - {joint: bh_j13_joint, actuator: f2, a: 0.344262295082}
+  - {joint: bh_j13_joint, actuator: f1, a: 0.344262295082}
+  - {joint: bh_j23_joint, actuator: f2, a: 0.344262295082}
   - {joint: bh_j33_joint, actuator: f3, a: 0.344262295082}
