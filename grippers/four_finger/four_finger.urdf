@@ -1,8 +1,8 @@
 <?xml version="1.0"?>
-<!-- four_finger: an Allegro-like four-finger hand (index, middle, ring + opposing thumb), authored for egbench
-     from published Allegro dimensions (see README.md). Boxes only; nothing copied from a third-party model.
-     Finger frames: x = outward from the palm centre, z = along the finger; flexion about -y curls the finger
-     inward (towards the opposite side). Units: metres, radians, kilograms. -->
+<!-- four_finger: an Allegro-like four-finger hand (index, middle, ring + an opposing thumb), authored for egbench
+     from published Allegro dimensions (see README.md). Boxes only; nothing is copied from a third-party model.
+     Finger frames: x = outward from the palm centre, z = along the finger; flexion about -y curls a finger
+     inward, towards the opposite side. Units: metres, radians, kilograms. -->
 <robot name="four_finger">
   <link name="palm">
     <inertial><origin xyz="0 0 0.015"/><mass value="0.4"/><inertia ixx="3.633e-04" iyy="3.633e-04" izz="6.667e-04" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -10,10 +10,10 @@
     <collision><origin xyz="0 0 0.015"/><geometry><box size="0.1 0.1 0.03"/></geometry></collision>
   </link>
 
-  <!-- index: abduction about its own axis (the spread actuator; positive turns its curl towards the middle) -->
+  <!-- index: base turned 0.3 rad towards the middle finger (toe-in); abduction about its own axis, positive turns it further in -->
   <joint name="index_abd" type="revolute">
     <parent link="palm"/><child link="index_base"/>
-    <origin xyz="-0.04 0.04 0.03" rpy="0 0 1.5707963"/><axis xyz="1 0 0"/><limit lower="-0.47" upper="0.47" effort="10" velocity="3"/>
+    <origin xyz="-0.04 0.04 0.03" rpy="0 0 1.87079633"/><axis xyz="0 0 1"/><limit lower="-0.47" upper="0.47" effort="10" velocity="3"/>
   </joint>
   <link name="index_base">
     <inertial><origin xyz="0 0 0.0082"/><mass value="0.01"/><inertia ixx="8.543e-07" iyy="5.443e-07" izz="9.503e-07" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -48,10 +48,10 @@
     <collision><origin xyz="0 0 0.022"/><geometry><box size="0.0196 0.0275 0.044"/></geometry></collision>
   </link>
 
-  <!-- middle: fixed base -->
+  <!-- middle: fixed base, facing the thumb -->
   <joint name="middle_mount" type="fixed">
     <parent link="palm"/><child link="middle_base"/>
-    <origin xyz="0 0.04 0.03" rpy="0 0 1.5707963"/>
+    <origin xyz="0 0.04 0.03" rpy="0 0 1.57079633"/>
   </joint>
   <link name="middle_base">
     <inertial><origin xyz="0 0 0.0082"/><mass value="0.01"/><inertia ixx="8.543e-07" iyy="5.443e-07" izz="9.503e-07" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -86,10 +86,10 @@
     <collision><origin xyz="0 0 0.022"/><geometry><box size="0.0196 0.0275 0.044"/></geometry></collision>
   </link>
 
-  <!-- ring: mirror of the index abduction (axis -z, coupled to the spread actuator) -->
+  <!-- ring: mirror of the index (toe-in and abduction axis mirrored); positive turns it towards the middle finger -->
   <joint name="ring_abd" type="revolute">
     <parent link="palm"/><child link="ring_base"/>
-    <origin xyz="0.04 0.04 0.03" rpy="0 0 1.5707963"/><axis xyz="-1 0 0"/><limit lower="-0.47" upper="0.47" effort="10" velocity="3"/>
+    <origin xyz="0.04 0.04 0.03" rpy="0 0 1.27079633"/><axis xyz="0 0 -1"/><limit lower="-0.47" upper="0.47" effort="10" velocity="3"/>
   </joint>
   <link name="ring_base">
     <inertial><origin xyz="0 0 0.0082"/><mass value="0.01"/><inertia ixx="8.543e-07" iyy="5.443e-07" izz="9.503e-07" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -124,10 +124,10 @@
     <collision><origin xyz="0 0 0.022"/><geometry><box size="0.0196 0.0275 0.044"/></geometry></collision>
   </link>
 
-  <!-- thumb: opposite the fingers; opposition about its own axis aims its curl along the finger row -->
+  <!-- thumb: opposite the middle finger; the opposition joint turns it about its own axis, aiming its curl along the finger row -->
   <joint name="thumb_opp" type="revolute">
     <parent link="palm"/><child link="thumb_base"/>
-    <origin xyz="0 -0.04 0.03" rpy="0 0 -1.5707963"/><axis xyz="0 0 1"/><limit lower="-0.57" upper="0.57" effort="10" velocity="3"/>
+    <origin xyz="0 -0.04 0.03" rpy="0 0 -1.57079633"/><axis xyz="0 0 1"/><limit lower="-0.57" upper="0.57" effort="10" velocity="3"/>
   </joint>
   <link name="thumb_base">
     <inertial><origin xyz="0 0 0.00885"/><mass value="0.01"/><inertia ixx="8.913e-07" iyy="5.812e-07" izz="9.503e-07" ixy="0" ixz="0" iyz="0"/></inertial>

@@ -1,5 +1,5 @@
-# Allegro-like four-finger hand (index, middle, ring + opposing thumb), authored from published Allegro
-# dimensions (see README.md). Used as an "unseen gripper" in tests.
+# Allegro-like four-finger hand (index, middle, ring + an opposing thumb), authored for egbench from published
+# Allegro dimensions (see README.md).
 name: four_finger
 description: four_finger.urdf
 source: authored (Allegro-like dimensions, box geometry)
@@ -15,10 +15,10 @@ fingers:   # fingertip contact point: inner pad face of the distal link, 2.7 cm 
 actuators:
   - {name: spread, joint: index_abd, range: [-0.47, 0.47], open: 0.0, squeeze: 0.0, max_force: 5.0, kp: 30.0, preshape: true}
   - {name: opposition, joint: thumb_opp, range: [-0.57, 0.57], open: 0.0, squeeze: 0.0, max_force: 5.0, kp: 30.0, preshape: true}
-  - {name: index, joint: index_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 20.0}
-  - {name: middle, joint: middle_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 20.0}
-  - {name: ring, joint: ring_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 20.0}
-  - {name: thumb, joint: thumb_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 20.0}
+  - {name: index, joint: index_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0}
+  - {name: middle, joint: middle_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0}
+  - {name: ring, joint: ring_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0}
+  - {name: thumb, joint: thumb_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0}
 couplings:   # joint = a * actuator + b
   - {joint: ring_abd, actuator: spread, a: 1.0}
   - {joint: index_j2, actuator: index, a: 0.6}
