@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 from egbench.errors import ConfigError
 from egbench.geometry import invert, make_transform, rpy_matrix
 from egbench.urdf import UrdfTree
-from egbench.yamlio import load_yaml, validate_model
+from egbench.yamlio import load_folder_spec
 
 FLOATING = "floating"
 
@@ -62,12 +62,7 @@ class Arm:
 
     @staticmethod
     def load(folder: Path | str) -> Arm:
-        folder = Path(folder)
-        path = folder / "arm.yaml"
-        if not path.is_file():
-            raise ConfigError(f"{folder}: not an arm folder (no arm.yaml)")
-        data, positions = load_yaml(path)
-        return Arm(folder, validate_model(ArmSpec, data, str(path), positions))
+        return Arm(*load_folder_spec(Path(folder), "arm.yaml", ArmSpec, "an arm"))
 
     @property
     def name(self) -> str:

@@ -19,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from egbench.errors import ConfigError
 from egbench.geometry import invert, make_transform, rpy_matrix
 from egbench.urdf import UrdfTree
-from egbench.yamlio import load_yaml, validate_model
+from egbench.yamlio import load_folder_spec
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 LOOP_TOLERANCE = 1e-6  # m: a closed loop counts as closed below this gap
@@ -129,12 +129,7 @@ class Gripper:
 
     @staticmethod
     def load(folder: Path | str) -> Gripper:
-        folder = Path(folder)
-        spec_path = folder / "gripper.yaml"
-        if not spec_path.is_file():
-            raise ConfigError(f"{folder}: not a gripper folder (no gripper.yaml)")
-        data, positions = load_yaml(spec_path)
-        return Gripper(folder, validate_model(GripperSpec, data, str(spec_path), positions))
+        return Gripper(*load_folder_spec(Path(folder), "gripper.yaml", GripperSpec, "a gripper"))
 
     @property
     def name(self) -> str:

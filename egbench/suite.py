@@ -19,6 +19,13 @@ from egbench.types import TrialSpec
 from egbench.yamlio import Positions, format_validation_error, line_of, load_yaml
 
 _NAME = r"^[a-z][a-z0-9_]*$"
+# suite field -> registry kind, for the fields that name plugins
+_PLUGIN_FIELDS = (
+    ("simulators", "simulators"),
+    ("generators", "contact_generators"),
+    ("ik_solvers", "ik_solvers"),
+    ("object_sets", "object_sets"),
+)
 
 
 class _Strict(BaseModel):
@@ -139,12 +146,7 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
 
     suite = loaded.suite
     errors = []
-    for field, kind in (
-        ("simulators", "simulators"),
-        ("generators", "contact_generators"),
-        ("ik_solvers", "ik_solvers"),
-        ("object_sets", "object_sets"),
-    ):
+    for field, kind in _PLUGIN_FIELDS:
         for i, ref in enumerate(getattr(suite, field)):
             try:
                 registry.check_name(kind, ref.name)
@@ -174,12 +176,7 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
         raise ConfigError(format_validation_error(exc, loaded.source, loaded.positions, prefix=("overrides",))) from exc
 
     options: dict[str, dict[str, Any]] = {}
-    for field, kind in (
-        ("simulators", "simulators"),
-        ("generators", "contact_generators"),
-        ("ik_solvers", "ik_solvers"),
-        ("object_sets", "object_sets"),
-    ):
+    for field, kind in _PLUGIN_FIELDS:
         for i, ref in enumerate(getattr(suite, field)):
             try:
                 options[f"{field}:{i}"] = _check_options(loaded, registry, kind, field, i, ref)

@@ -90,6 +90,16 @@ def format_validation_error(exc: ValidationError, source: str, positions: Positi
 M = TypeVar("M", bound=BaseModel)
 
 
+def load_folder_spec(folder: Path, filename: str, model: type[M], what: str) -> tuple[Path, M]:
+    """A data folder's YAML (``gripper.yaml``, ``arm.yaml``), validated; errors name the file and field."""
+    folder = Path(folder)
+    path = folder / filename
+    if not path.is_file():
+        raise ConfigError(f"{folder}: not {what} folder (no {filename})")
+    data, positions = load_yaml(path)
+    return folder, validate_model(model, data, str(path), positions)
+
+
 def validate_model(model: type[M], data: Any, source: str, positions: Positions) -> M:
     try:
         return model.model_validate(data if data is not None else {})
