@@ -1,0 +1,1 @@
+"""PyBullet simulator plugin for egbench."""
