@@ -44,6 +44,9 @@ class ActuatorSpec(_Strict):
     squeeze: float = Field(0.0, ge=0, description="how far past the IK target the actuator closes (rad or m)")
     max_force: float = Field(5.0, gt=0, description="force/torque limit of the drive (N or N·m)")
     kp: float = Field(20.0, gt=0, description="position gain of the drive")
+    approach_margin: float | None = Field(
+        None, gt=0, description="how far past the plan, towards open, it opens for the approach (default: to open)"
+    )
     preshape: bool = Field(
         False, description="set to the planned value before the approach (e.g. spread), instead of closing"
     )
@@ -214,9 +217,13 @@ class Gripper:
         return out
 
     def pregrasp_actuators(self, actuators: np.ndarray) -> np.ndarray:
-        """Open closing actuators, preshape actuators already at their planned values."""
+        """The hand for the approach: preshape actuators at their planned values, the others opened past the plan
+        by their ``approach_margin`` (wide-opening fingers would otherwise sweep the table), at most to open."""
         preshape = np.array([a.preshape for a in self.spec.actuators])
-        return np.where(preshape, actuators, self.open_actuators)
+        margin = np.array([np.inf if a.approach_margin is None else a.approach_margin for a in self.spec.actuators])
+        towards_open = self.open_actuators - actuators
+        opened = actuators + np.sign(towards_open) * np.minimum(np.abs(towards_open), margin)
+        return np.where(preshape, actuators, opened)
 
     def closing_targets(self, actuators: np.ndarray) -> np.ndarray:
         """Targets a little past the plan, away from the open configuration, so the fingers squeeze."""
@@ -231,6 +238,19 @@ class Gripper:
         """Palm frame in the root-link frame (the palm link must be rigid with the root)."""
         T = self.link_transforms(self.open_actuators[None])[self.spec.palm.link][0]
         return T @ make_transform(rpy_matrix(self.spec.palm.rpy), np.array(self.spec.palm.xyz))
+
+    def box_corners_palm(self, actuators: np.ndarray) -> np.ndarray:
+        """Corners of every collision box of the hand, in the palm frame: (B, A) → (B, K, 3). What must clear the
+        table (boxes are what authored grippers are made of; other shapes are left out)."""
+        frames = self.link_transforms(np.atleast_2d(actuators))
+        T_root_palm = invert(self.T_palm_root)
+        signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+        corners = []
+        for link, kind, size, T_shape_link, _ in self.collision_shapes:
+            if kind == "box":
+                T = T_root_palm @ frames[link] @ T_shape_link  # (B, 4, 4)
+                corners.append(np.einsum("bij,kj->bki", T[:, :3, :3], signs * np.array(size) / 2) + T[:, None, :3, 3])
+        return np.concatenate(corners, axis=1) if corners else np.zeros((len(frames[self.root_link]), 1, 3))
 
     @cached_property
     def approach_palm(self) -> np.ndarray:

@@ -31,7 +31,7 @@ class ProtocolSettings(BaseModel):
     drop_height: float = Field(0.01, ge=0, description="gap below the object's lowest point when dropped")
     settle_max_s: float = Field(2.0, gt=0)
     settle_speed: float = Field(0.005, gt=0, description="settled when slower than this (m/s)")
-    ik_attempts: int = Field(8, ge=1, description="ranked contact sets tried by the IK solver, best first")
+    ik_attempts: int = Field(16, ge=1, description="ranked contact sets tried by the IK solver, best first")
     pregrasp_distance: float = Field(0.08, ge=0, description="palm stand-off along the contact-plane normal")
     approach_s: float = Field(0.6, gt=0)
     close_s: float = Field(0.6, gt=0)

@@ -19,7 +19,7 @@
   <joint name="shoulder_lift" type="revolute">
     <parent link="ur5_shoulder"/><child link="ur5_upper_arm"/>
     <origin xyz="0 0 0.089159" rpy="1.5707963 0 0"/><axis xyz="0 0 1"/>
-    <limit lower="-6.2832" upper="6.2832" effort="150" velocity="3.15"/>
+    <limit lower="-3.1416" upper="0" effort="150" velocity="3.15"/>
   </joint>
   <link name="ur5_upper_arm">
     <inertial><origin xyz="-0.2125 0 0.136"/><mass value="8.4"/><inertia ixx="0.0151" iyy="0.134" izz="0.134" ixy="0" ixz="0" iyz="0"/></inertial>

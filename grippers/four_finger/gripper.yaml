@@ -15,10 +15,10 @@ fingers:   # fingertip contact point: inner pad face of the distal link, 2.7 cm 
 actuators:
   - {name: spread, joint: index_abd, range: [-0.47, 0.47], open: 0.0, squeeze: 0.0, max_force: 5.0, kp: 30.0, preshape: true}
   - {name: opposition, joint: thumb_opp, range: [-0.57, 0.57], open: 0.0, squeeze: 0.0, max_force: 5.0, kp: 30.0, preshape: true}
-  - {name: index, joint: index_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0}
-  - {name: middle, joint: middle_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0}
-  - {name: ring, joint: ring_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0}
-  - {name: thumb, joint: thumb_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0}
+  - {name: index, joint: index_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0, approach_margin: 0.5}
+  - {name: middle, joint: middle_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0, approach_margin: 0.5}
+  - {name: ring, joint: ring_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0, approach_margin: 0.5}
+  - {name: thumb, joint: thumb_j1, range: [-0.196, 1.61], open: -0.196, squeeze: 0.3, max_force: 3.0, kp: 10.0, approach_margin: 0.5}
 couplings:   # joint = a * actuator + b
   - {joint: ring_abd, actuator: spread, a: 1.0}
   - {joint: index_j2, actuator: index, a: 0.6}

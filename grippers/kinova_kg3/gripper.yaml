@@ -11,9 +11,9 @@ fingers:   # fingertip contact point: inner pad face of the distal phalanx, 1 cm
   - {name: f2, link: f2_dist, tip: [0.034, 0.001, 0.0], pad_normal: [0.0, 1.0, 0.0]}
   - {name: f3, link: f3_dist, tip: [0.034, 0.001, 0.0], pad_normal: [0.0, 1.0, 0.0]}
 actuators:
-  - {name: f1, joint: f1_proximal, range: [0.0, 1.51], open: 0.0, squeeze: 0.3, max_force: 2.0, kp: 10.0}
-  - {name: f2, joint: f2_proximal, range: [0.0, 1.51], open: 0.0, squeeze: 0.3, max_force: 2.0, kp: 10.0}
-  - {name: f3, joint: f3_proximal, range: [0.0, 1.51], open: 0.0, squeeze: 0.3, max_force: 2.0, kp: 10.0}
+  - {name: f1, joint: f1_proximal, range: [0.0, 1.51], open: 0.0, squeeze: 0.3, max_force: 2.0, kp: 10.0, approach_margin: 0.5}
+  - {name: f2, joint: f2_proximal, range: [0.0, 1.51], open: 0.0, squeeze: 0.3, max_force: 2.0, kp: 10.0, approach_margin: 0.5}
+  - {name: f3, joint: f3_proximal, range: [0.0, 1.51], open: 0.0, squeeze: 0.3, max_force: 2.0, kp: 10.0, approach_margin: 0.5}
 couplings:   # joint = a * actuator + b: the passive distal phalanx follows its finger's motor
   - {joint: f1_distal, actuator: f1, a: 0.5}
   - {joint: f2_distal, actuator: f2, a: 0.5}

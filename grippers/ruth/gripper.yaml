@@ -13,7 +13,7 @@ fingers:   # inner face of the distal phalanx, 5 mm below its end
 actuators:
   - {name: m1, joint: m1, range: [-1.0, 1.5707963], open: 0.6, max_force: 2.0, kp: 20.0, preshape: true}
   - {name: m2, joint: m2, range: [-1.5707963, 1.0], open: -0.6, max_force: 2.0, kp: 20.0, preshape: true}
-  - {name: tendon, joint: f1_prox, range: [-0.3, 0.8], open: -0.3, squeeze: 0.2, max_force: 1.5, kp: 5.0}
+  - {name: tendon, joint: f1_prox, range: [-0.3, 0.8], open: -0.3, squeeze: 0.2, max_force: 1.5, kp: 5.0, approach_margin: 0.4}
 couplings:   # one tendon bends all three fingers; each distal joint turns twice as far as its proximal one
   - {joint: f2_prox, actuator: tendon, a: 1.0}
   - {joint: f3_prox, actuator: tendon, a: 1.0}

@@ -32,7 +32,9 @@ class AnalyticConfig(BaseModel):
     refine: int = Field(3, ge=1, description="best aligned candidates refined by least squares")
     tolerance: float = Field(0.01, gt=0, description="largest per-finger residual of a reachable plan (m)")
     palm_clearance: float = Field(0.005, ge=0, description="object points must stay this far in front of the palm")
-    table_clearance: float = Field(0.01, ge=0, description="lowest height of the palm origin above the table (m)")
+    table_clearance: float = Field(
+        -0.01, description="lowest height of the hand's box corners above the table (m); below 0 fingers may brush it"
+    )
     approach_weight: float = Field(0.02, ge=0, description="pull of the approach axis onto the plane normal (m)")
     normal_weight: float = Field(0.02, ge=0, description="pull of each pad normal against the surface normal (m)")
     max_pad_angle_deg: float = Field(
@@ -83,7 +85,7 @@ class AnalyticIKSolver:
                 T = kabsch(source, goal, np.r_[np.ones(len(target)), 0.5])
                 fit = np.linalg.norm(apply(T, tips[row]) - target, axis=1).max()
                 misfit = np.linalg.norm(pads[row] @ T[:3, :3].T + outward, axis=1).mean()
-                score = fit + cfg.normal_weight * misfit + self._penalty(gripper, T, cloud)
+                score = fit + cfg.normal_weight * misfit + self._penalty(gripper, T, cloud, actuators[row])
                 aligned.append((float(score), order, row, T))
         aligned.sort(key=lambda c: c[0])
 
@@ -96,7 +98,7 @@ class AnalyticIKSolver:
             residual = np.linalg.norm(predicted - target, axis=1)
             pad_alignment = -np.sum((pads_palm[0] @ T[:3, :3].T) * outward, axis=1)
             misaligned = float(np.any(pad_alignment < np.cos(np.deg2rad(cfg.max_pad_angle_deg))))
-            penalty = self._penalty(gripper, T, cloud) + misaligned
+            penalty = self._penalty(gripper, T, cloud, a) + misaligned
             key = float(residual.max()) + penalty
             if best is None or key < best[0]:
                 best = (key, order, T, a, predicted, residual, penalty)
@@ -149,10 +151,13 @@ class AnalyticIKSolver:
         x = sol.x
         return make_transform(Rotation.from_rotvec(x[:3]).as_matrix(), x[3:6]), x[6:]
 
-    def _penalty(self, gripper: Gripper, T_palm_world: np.ndarray, cloud: ObjectCloud) -> float:
-        """Positive when the palm would sit in the object or near the table, or approach from below."""
+    def _penalty(self, gripper: Gripper, T_palm_world: np.ndarray, cloud: ObjectCloud, actuators: np.ndarray) -> float:
+        """Positive when the palm would sit in the object, the hand (as planned and as opened for the approach)
+        would reach into the table, or the approach comes from below."""
         cfg = self.config
         R, t = T_palm_world[:3, :3], T_palm_world[:3, 3]
         approach = R @ gripper.approach_palm
         in_object = bool(np.any((cloud.points - t) @ approach < cfg.palm_clearance))
-        return float(in_object) + float(t[2] < cfg.table_clearance) + float(approach[2] > 0.2)
+        corners = gripper.box_corners_palm(np.stack([actuators, gripper.pregrasp_actuators(actuators)]))
+        lowest = float((corners @ R[2]).min() + t[2])
+        return float(in_object) + float(lowest < cfg.table_clearance) + float(approach[2] > 0.2)
