@@ -6,11 +6,11 @@ import subprocess
 import numpy as np
 import pytest
 from conftest import REPO, write_suite
-from scipy.spatial.transform import Rotation
 
-from egbench.geometry import apply, make_transform
+from egbench.geometry import make_transform
 from egbench.gripper import Gripper
 from egbench.protocol import resolve_protocol
+from egbench.testing import check_scene_kinematics
 
 pytestmark = pytest.mark.mujoco
 
@@ -33,15 +33,7 @@ def test_simulated_fingertips_match_the_kinematic_model(name, camera, registry):
 
     gripper = resolve_gripper(registry, name)
     scene = MujocoSimulator().make_scene(gripper, camera)
-    rng = np.random.default_rng(0)
-    lo, hi = gripper.actuator_ranges.T
-    for _ in range(3):
-        a = lo + rng.random(len(lo)) * (hi - lo)
-        T = make_transform(Rotation.random(random_state=rng).as_matrix(), np.array([0.3, 0.2, 0.6]))
-        scene.set_gripper(T, a)
-        scene.step(0.3)  # drives and wrist weld hold the pose
-        predicted = apply(T, gripper.fingertips_palm(a[None])[0])
-        assert np.linalg.norm(scene.fingertips_world() - predicted, axis=1).max() < 1e-3
+    check_scene_kinematics(scene, gripper)
     scene.close()
 
 

@@ -3,10 +3,9 @@
 import numpy as np
 import pytest
 from conftest import write_suite
-from scipy.spatial.transform import Rotation
 
-from egbench.geometry import apply, make_transform
 from egbench.protocol import resolve_protocol
+from egbench.testing import check_scene_kinematics
 from egbench.workspace import chamfer
 
 pytestmark = pytest.mark.pybullet
@@ -30,16 +29,7 @@ def test_fingertips_agree_with_the_kinematic_model_and_loops_stay_closed(name, c
 
     gripper = resolve_gripper(registry, name)
     scene = PybulletSimulator().make_scene(gripper, camera)
-    rng = np.random.default_rng(0)
-    lo, hi = gripper.actuator_ranges.T
-    for _ in range(3):
-        a = lo + rng.random(len(lo)) * (hi - lo)
-        T = make_transform(Rotation.random(random_state=rng).as_matrix(), np.array([0.3, 0.2, 0.6]))
-        scene.set_gripper(T, a)
-        scene.step(0.3)
-        predicted = apply(T, gripper.fingertips_palm(a[None])[0])
-        assert np.linalg.norm(scene.fingertips_world() - predicted, axis=1).max() < 1e-3
-        assert np.all(scene.loop_gaps() < 1e-4)
+    check_scene_kinematics(scene, gripper)
     scene.close()
 
 
