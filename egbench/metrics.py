@@ -52,3 +52,68 @@ def cloud_frame(points: np.ndarray) -> tuple[np.ndarray, float]:
     """Centre and characteristic length (max radius) of an object cloud, for GQS."""
     centre = points.mean(axis=0)
     return centre, float(np.max(np.linalg.norm(points - centre, axis=1)))
+
+
+EPSILON_VERSION = "epsilon-q1-v1"
+
+
+def friction_cone_wrenches(
+    points: np.ndarray, outward_normals: np.ndarray, centre: np.ndarray, scale: float, mu: float, edges: int = 8
+) -> np.ndarray:
+    """Unit contact forces on the edges of linearised friction cones and their wrenches: (K, N, 3) → (K, N·edges, 6).
+
+    Torques are taken about ``centre`` and divided by ``scale`` so forces and torques are commensurate.
+    """
+    n = -np.asarray(outward_normals, float)  # forces push into the object
+    n = n / np.linalg.norm(n, axis=-1, keepdims=True)
+    helper = np.where(np.abs(n[..., :1]) < 0.9, np.array([1.0, 0, 0]), np.array([0, 1.0, 0]))
+    t1 = np.cross(n, helper)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    t2 = np.cross(n, t1)
+    angles = 2 * np.pi * np.arange(edges) / edges
+    forces = n[..., None, :] + mu * (
+        np.cos(angles)[:, None] * t1[..., None, :] + np.sin(angles)[:, None] * t2[..., None, :]
+    )  # (K, N, E, 3)
+    forces /= np.linalg.norm(forces, axis=-1, keepdims=True)
+    arms = (np.asarray(points, float) - centre) / scale
+    torques = np.cross(arms[..., None, :], forces)
+    K = forces.shape[0]
+    return np.concatenate([forces, torques], axis=-1).reshape(K, -1, 6)
+
+
+def epsilon_quality(
+    points: np.ndarray,
+    outward_normals: np.ndarray,
+    centre: np.ndarray,
+    scale: float,
+    mu: float = 0.5,
+    edges: int = 8,
+) -> np.ndarray:
+    """Ferrari–Canny Q1 for K contact sets (K, N, 3) → (K,): the radius of the largest ball around the origin inside
+    the convex hull of the contact wrenches (0 when the origin is outside: no force closure)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    wrenches = friction_cone_wrenches(points, outward_normals, centre, scale, mu, edges)
+    out = np.zeros(len(wrenches))
+    for k, w in enumerate(wrenches):
+        if np.linalg.matrix_rank(w, tol=1e-9) < 6:
+            continue  # the wrenches span less than the 6-D space: a disturbance in the missing direction wins
+        try:
+            hull = ConvexHull(w)
+        except QhullError:
+            continue
+        # Facets are a·x + b ≤ 0 with unit a; the origin's distance to each is -b, all positive iff it is inside.
+        out[k] = max(0.0, float(np.min(-hull.equations[:, -1])))
+    return out
+
+
+def force_closure_share(
+    points: np.ndarray,
+    outward_normals: np.ndarray,
+    centre: np.ndarray,
+    scale: float,
+    mus: tuple[float, ...] = (0.2, 0.4, 0.6, 0.8, 1.0, 1.2),
+    edges: int = 8,
+) -> dict[float, float]:
+    """Share of the K sets in force closure (ε > 0) for each friction coefficient (graspnetAPI's μ sweep)."""
+    return {mu: float(np.mean(epsilon_quality(points, outward_normals, centre, scale, mu, edges) > 0)) for mu in mus}
