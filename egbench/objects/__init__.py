@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fnmatch
 import hashlib
 from pathlib import Path
 
@@ -40,6 +41,12 @@ def mass_from_volume(vertices: np.ndarray, faces: np.ndarray, density: float = D
 def name_seed(seed: int, name: str) -> int:
     """A seed for one named object that does not depend on which other objects are listed."""
     return int.from_bytes(hashlib.sha256(f"{seed}:{name}".encode()).digest()[:8], "little")
+
+
+def filter_names(names: list[str], include: list[str], exclude: list[str] = ()) -> list[str]:
+    """Names matching any ``include`` glob and no ``exclude`` glob, in their order."""
+    keep = [n for n in names if any(fnmatch.fnmatch(n, p) for p in include)]
+    return [n for n in keep if not any(fnmatch.fnmatch(n, p) for p in exclude)]
 
 
 def fit_extent(vertices: np.ndarray, max_extent: float | None) -> np.ndarray:

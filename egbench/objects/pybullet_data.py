@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import fnmatch
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.errors import ConfigError
-from egbench.objects import fit_extent, load_mesh, make_asset
+from egbench.objects import filter_names, fit_extent, load_mesh, make_asset
 from egbench.objects._urdf_mesh import urdf_mesh
 from egbench.types import ObjectAsset
 
@@ -48,8 +47,7 @@ class PybulletDataObjectSet:
 
     def list_objects(self) -> list[str]:
         names = list(NAMED) + [f"random_urdfs/{i:03d}" for i in range(1000)]
-        keep = [n for n in names if any(fnmatch.fnmatch(n, p) for p in self.config.include)]
-        return [n for n in keep if not any(fnmatch.fnmatch(n, p) for p in self.config.exclude)]
+        return filter_names(names, self.config.include, self.config.exclude)
 
     def load(self, name: str) -> ObjectAsset:
         root = self._root()

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import fnmatch
 from typing import Any
 
 import numpy as np
 
 from egbench.errors import ConfigError
+from egbench.objects import filter_names
 from egbench.registry import Registry
 from egbench.seeding import derive_seed
 
@@ -21,7 +21,7 @@ def open_object_set(registry: Registry, name: str, options: dict[str, Any], seed
 def select_objects(registry: Registry, ref, options: dict[str, Any], seed: int, where: str) -> list[str]:
     names = open_object_set(registry, ref.name, options, seed).list_objects()
     if ref.include:
-        names = [n for n in names if any(fnmatch.fnmatch(n, p) for p in ref.include)]
+        names = filter_names(names, ref.include)
     if not names:
         raise ConfigError(f"{where} object_sets: {ref.name} lists no objects with these filters")
     if ref.count is not None:

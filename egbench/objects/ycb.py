@@ -5,14 +5,13 @@ Expected layout (as in ``../shared/assets/ycb``): ``<root>/<id>/<id>.obj`` in me
 
 from __future__ import annotations
 
-import fnmatch
 import os
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.errors import ConfigError
-from egbench.objects import fit_extent, load_mesh, make_asset
+from egbench.objects import filter_names, fit_extent, load_mesh, make_asset
 from egbench.types import ObjectAsset
 
 
@@ -39,8 +38,7 @@ class YcbObjectSet:
 
     def list_objects(self) -> list[str]:
         names = sorted(p.name for p in self.root.iterdir() if (p / f"{p.name}.obj").is_file())
-        keep = [n for n in names if any(fnmatch.fnmatch(n, p) for p in self.config.include)]
-        return [n for n in keep if not any(fnmatch.fnmatch(n, p) for p in self.config.exclude)]
+        return filter_names(names, self.config.include, self.config.exclude)
 
     def load(self, name: str) -> ObjectAsset:
         path = self.root / name / f"{name}.obj"
