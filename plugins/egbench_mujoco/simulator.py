@@ -139,6 +139,7 @@ class MujocoScene:
         world = spec.worldbody
         table = world.add_geom(name="table", type=mj.mjtGeom.mjGEOM_PLANE, size=[1.5, 1.5, 0.01])
         table.friction = [0.8, 0.005, 0.0001]
+        table.solref = [2 * cfg.timestep, 1.0]  # a hard table: a hand pressed into it stops, as on the real one
         table.contype, table.conaffinity = _WORLD_GROUP, _WORLD_GROUP | _GRIPPER_GROUP
         world.add_light(pos=[0.5, 0, 2.0], dir=[0, 0, -1], castshadow=False)
         eye, look = np.array(self.camera["eye"], float), np.array(self.camera["target"], float)
