@@ -34,6 +34,20 @@ def registry():
     return Registry.default()
 
 
+@pytest.fixture(scope="session")
+def camera():
+    from egbench.protocol import resolve_protocol
+
+    return resolve_protocol("efficientgrasp-v1").camera.model_dump()
+
+
+def registered(kind: str) -> list[str]:
+    """Names registered in a plugin group, for parametrising tests (the registry, not a hard-coded list)."""
+    from egbench.registry import Registry
+
+    return Registry.default().names(kind)
+
+
 def write_suite(path: Path, **fields) -> Path:
     """A small valid suite, with fields overridden, as YAML."""
     import yaml

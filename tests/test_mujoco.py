@@ -10,31 +10,8 @@ from conftest import REPO, write_suite
 from egbench.geometry import make_transform
 from egbench.gripper import Gripper
 from egbench.protocol import resolve_protocol
-from egbench.testing import check_scene_kinematics
 
 pytestmark = pytest.mark.mujoco
-
-
-@pytest.fixture(scope="module")
-def camera():
-    return resolve_protocol("efficientgrasp-v1").camera.model_dump()
-
-
-def _registered_grippers():
-    from egbench.registry import Registry
-
-    return Registry.default().names("grippers")
-
-
-@pytest.mark.parametrize("name", _registered_grippers())
-def test_simulated_fingertips_match_the_kinematic_model(name, camera, registry):
-    from egbench.runner import resolve_gripper
-    from egbench_mujoco.simulator import MujocoSimulator
-
-    gripper = resolve_gripper(registry, name)
-    scene = MujocoSimulator().make_scene(gripper, camera)
-    check_scene_kinematics(scene, gripper)
-    scene.close()
 
 
 def test_observed_cloud_lies_on_the_object(camera, registry):

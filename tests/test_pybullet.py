@@ -5,32 +5,9 @@ import pytest
 from conftest import write_suite
 
 from egbench.protocol import resolve_protocol
-from egbench.testing import check_scene_kinematics
 from egbench.workspace import chamfer
 
 pytestmark = pytest.mark.pybullet
-
-
-@pytest.fixture(scope="module")
-def camera():
-    return resolve_protocol("efficientgrasp-v1").camera.model_dump()
-
-
-def _registered_grippers():
-    from egbench.registry import Registry
-
-    return Registry.default().names("grippers")
-
-
-@pytest.mark.parametrize("name", _registered_grippers())
-def test_fingertips_agree_with_the_kinematic_model_and_loops_stay_closed(name, camera, registry):
-    from egbench.folders import resolve_gripper
-    from egbench_pybullet.simulator import PybulletSimulator
-
-    gripper = resolve_gripper(registry, name)
-    scene = PybulletSimulator().make_scene(gripper, camera)
-    check_scene_kinematics(scene, gripper)
-    scene.close()
 
 
 def test_observed_clouds_agree_with_mujoco(camera, registry):
