@@ -9,8 +9,8 @@ from conftest import REPO, write_suite
 CLI = [sys.executable, "-c", "from egbench.cli import main; main()"]
 
 
-def egbench(*args, cwd=REPO):
-    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=600)
+def egbench(*args, cwd=REPO, env=None):
+    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True, cwd=cwd, env=env, timeout=600)
 
 
 def test_validate_prints_the_trial_count():
@@ -80,26 +80,12 @@ def test_gripper_workspace_and_show(tmp_path):
     import os
 
     env = {**os.environ, "EGBENCH_CACHE": str(tmp_path / "cache")}
-    out = subprocess.run(
-        [*CLI, "gripper", "workspace", "ruth", "--rows", "64", "--out", str(tmp_path / "w.npz")],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        env=env,
-        timeout=300,
-    )
+    out = egbench("gripper", "workspace", "ruth", "--rows", "64", "--out", tmp_path / "w.npz", env=env)
     assert out.returncode == 0, out.stderr
     assert "ruth: 64 rows × 3 fingertips (kinematic, seed 0)" in out.stdout and "S is 64×9" in out.stdout
     assert (tmp_path / "w.npz").is_file()
     rrd = tmp_path / "ruth.rrd"
-    show = subprocess.run(
-        [*CLI, "gripper", "show", "ruth", "--rrd", str(rrd), "--rows", "64"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        env=env,
-        timeout=300,
-    )
+    show = egbench("gripper", "show", "ruth", "--rrd", rrd, "--rows", "64", env=env)
     assert show.returncode == 0, show.stderr
     assert "3 fingers, 3 actuators, 10 joints (2 passive), 1 closed loops" in show.stdout
     import shutil
