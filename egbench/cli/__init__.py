@@ -146,6 +146,26 @@ def results(
 
 
 @app.command()
+def compare(
+    out: Annotated[Path, typer.Argument(help="output directory of a run over several simulators")],
+    markdown: Annotated[bool, typer.Option(help="print Markdown tables")] = False,
+) -> None:
+    """Backends side by side: success per configuration, failures, paired outcomes and physics settings."""
+    from egbench.compare import compare_backends, render_tables, to_markdown
+    from egbench.store import ResultStore
+
+    store = ResultStore(out, create=False)
+    comparison = compare_backends(store.rows())
+    store.close()
+    if markdown:
+        typer.echo(to_markdown(comparison))
+        return
+    console = _console()
+    for table in render_tables(comparison):
+        console.print(table)
+
+
+@app.command()
 def view(
     out: Annotated[Path, typer.Argument(help="output directory of a run")],
     trial: Annotated[str | None, typer.Option(help="trial id (default: every recording of the run)")] = None,

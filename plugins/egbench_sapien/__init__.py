@@ -1,0 +1,1 @@
+"""SAPIEN simulator plugin for egbench."""

@@ -1,0 +1,289 @@
+"""SAPIEN backend (PhysX CPU system, SAPIEN's Vulkan renderer for depth and segmentation), same gripper folders.
+
+SAPIEN's URDF loader keeps ``<mimic>`` only for some link layouts and has no closed chains, so couplings are driven
+from their actuator every control tick, closed loops are drives whose three translations are locked (a ball joint
+between the two link points), passive joints get a drive with no stiffness and no joint friction. The floating
+wrist is a kinematic body moved along the commanded path and joined to the hand's root by a drive locked in all six
+directions — the counterpart of MuJoCo's mocap weld: the hand carries velocity, so friction lifts the object.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from egbench.arm import Arm
+from egbench.errors import SimulatorUnavailableError
+from egbench.geometry import invert, make_transform, matrix_from_wxyz, quat_wxyz
+from egbench.gripper import Gripper
+from egbench.types import ObjectAsset
+
+RENDER_FIX = (
+    "SAPIEN renders with Vulkan; on a machine without a GPU install Mesa >= 23's lavapipe "
+    "(Debian 12: mesa-vulkan-drivers from bookworm-backports; scripts/install.sh does it)"
+)
+# Collision groups as in the MuJoCo backend: gripper shapes touch object and table, never each other.
+_WORLD_BIT, _GRIPPER_BIT = 1, 2
+
+
+class SapienConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    timestep: float = Field(0.002, gt=0, le=0.01)
+    position_iterations: int = Field(50, ge=1, description="PhysX TGS position iterations (articulation and scene)")
+    velocity_iterations: int = Field(4, ge=0)
+    joint_damping: float = Field(0.05, ge=0)
+
+
+def _pose(T: np.ndarray):
+    import sapien
+
+    return sapien.Pose(T[:3, 3].astype(np.float32), quat_wxyz(T[:3, :3]).astype(np.float32))
+
+
+def _matrix(pose) -> np.ndarray:
+    return make_transform(matrix_from_wxyz(np.asarray(pose.q, float)), np.asarray(pose.p, float))
+
+
+class SapienSimulator:
+    Config = SapienConfig
+
+    def __init__(self, config: SapienConfig | None = None):
+        self.config = config or SapienConfig()
+
+    def make_scene(self, gripper: Gripper, camera: dict[str, Any], arm: Arm | None = None) -> SapienScene:
+        if arm is not None:
+            raise SimulatorUnavailableError(f"sapien: mounting a gripper on an arm ({arm.name}) is not built yet")
+        return SapienScene(gripper, camera, self.config)
+
+
+class SapienScene:
+    def __init__(self, gripper: Gripper, camera: dict[str, Any], config: SapienConfig):
+        import sapien
+
+        self._sapien = sapien
+        self.gripper, self.camera, self.config = gripper, camera, config
+        self._asset: ObjectAsset | None = None
+        self._object = None
+        self._steps = 0
+        self._clock = 0.0
+        sapien.physx.set_scene_config(enable_tgs=True, gravity=np.array([0, 0, -9.81], np.float32))
+        try:
+            render_system = sapien.render.RenderSystem()
+        except RuntimeError as exc:
+            raise SimulatorUnavailableError(f"sapien: no render device ({exc}); {RENDER_FIX}") from exc
+        self.scene = sapien.Scene([sapien.physx.PhysxCpuSystem(), render_system])
+        self.scene.set_timestep(config.timestep)
+        self._build_world()
+
+    # --- world --------------------------------------------------------------------------------------------
+    def _material(self, friction: float):
+        return self._sapien.physx.PhysxMaterial(friction, friction, 0.0)
+
+    def _build_world(self) -> None:
+        sapien, scene, g, cfg = self._sapien, self.scene, self.gripper, self.config
+        scene.add_ground(0.0, render=False, material=self._material(0.8))
+        scene.set_ambient_light([0.5, 0.5, 0.5])
+        loader = scene.create_urdf_loader()
+        loader.fix_root_link = False
+        loader.set_material(g.spec.friction, g.spec.friction, 0.0)
+        self._hand = loader.load(str(g.description_path))
+        if self._hand is None:
+            raise SimulatorUnavailableError(f"sapien: could not load {g.description_path}")
+        self._hand.set_solver_position_iterations(cfg.position_iterations)
+        self._hand.set_solver_velocity_iterations(cfg.velocity_iterations)
+        self._links = {link.name: link for link in self._hand.get_links()}
+        for link in self._links.values():
+            link.disable_gravity = True  # as MuJoCo's gravcomp: the wrist is position-controlled
+            for shape in link.collision_shapes:
+                shape.set_collision_groups([_GRIPPER_BIT, _WORLD_BIT, 0, 0])
+        joints = {j.name: j for j in self._hand.get_active_joints()}
+        self._active = list(joints)  # SAPIEN orders active joints breadth-first: map by name
+        self._qpos_index = np.array([self._active.index(n) for n in g.movable_joints])
+        for joint in joints.values():
+            joint.set_friction(0.0)
+            joint.set_drive_properties(0.0, cfg.joint_damping)  # passive joints: free, lightly damped
+        self._driven = [joints[n] for n in g.driven_joints]
+        for joint, (kp, force) in zip(self._driven, g.drive_limits(), strict=True):
+            joint.set_drive_properties(kp, 0.1 * np.sqrt(kp), force)
+        for loop in g.spec.closed_loops:
+            drive = scene.create_drive(
+                self._links[loop.link_a],
+                sapien.Pose(np.asarray(loop.point_a, np.float32)),
+                self._links[loop.link_b],
+                sapien.Pose(np.asarray(loop.point_b, np.float32)),
+            )
+            drive.set_limit_x(0, 0)
+            drive.set_limit_y(0, 0)
+            drive.set_limit_z(0, 0)
+        # The wrist: a kinematic body the protocol moves, welded to the hand's root.
+        anchor = sapien.Entity()
+        self._anchor = sapien.physx.PhysxRigidDynamicComponent()
+        self._anchor.kinematic = True
+        anchor.add_component(self._anchor)
+        anchor.set_pose(sapien.Pose([0, 0, 1.0]))
+        scene.add_entity(anchor)
+        weld = scene.create_drive(self._anchor, sapien.Pose(), self._links[g.root_link], sapien.Pose())
+        for limit in (weld.set_limit_x, weld.set_limit_y, weld.set_limit_z):
+            limit(0, 0)
+        weld.set_limit_twist(0, 0)
+        weld.set_limit_cone(0, 0)
+        self._T_root_palm = invert(g.T_palm_root)
+        self._finger_of_link = {}
+        for i, links in enumerate(g.finger_links()):
+            for link in links:
+                self._finger_of_link[self._links[link]] = i
+        self._tip_links = [self._links[f.link] for f in g.spec.fingers]
+        self._tip_offsets = np.array([f.tip for f in g.spec.fingers])
+        self._setup_camera()
+        self._park()
+
+    def _setup_camera(self) -> None:
+        cam = self.camera
+        self._camera = self.scene.add_camera(
+            "observer", cam["width"], cam["height"], np.deg2rad(cam["fovy_deg"]), 0.05, 3.0
+        )
+        eye, look = np.array(cam["eye"], float), np.array(cam["target"], float)
+        forward = (look - eye) / np.linalg.norm(look - eye)
+        left = np.cross([0.0, 0.0, 1.0], forward)
+        left /= np.linalg.norm(left)
+        R_cam_world = np.stack([forward, left, np.cross(forward, left)], axis=1)  # SAPIEN: x forward, z up
+        self._camera.entity.set_pose(_pose(make_transform(R_cam_world, eye)))
+        self._eye = eye
+
+    def _park(self) -> None:
+        T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
+        self.set_gripper(T_park, self.gripper.open_actuators)
+
+    # --- scene interface ---------------------------------------------------------------------------------
+    def load_object(self, asset: ObjectAsset) -> None:
+        sapien = self._sapien
+        if self._object is not None:
+            self.scene.remove_entity(self._object)
+        entity = sapien.Entity()
+        body = sapien.physx.PhysxRigidDynamicComponent()
+        shape = sapien.physx.PhysxCollisionShapeConvexMesh(  # convex hull, as the other backends
+            asset.vertices.astype(np.float32), np.ones(3, np.float32), self._material(asset.friction)
+        )
+        shape.set_collision_groups([_WORLD_BIT, _WORLD_BIT | _GRIPPER_BIT, 0, 0])
+        body.attach(shape)
+        entity.add_component(body)
+        visual = sapien.render.RenderBodyComponent()
+        visual.attach(
+            sapien.render.RenderShapeTriangleMesh(
+                asset.vertices.astype(np.float32),
+                asset.faces.astype(np.uint32),
+                np.zeros((0, 3), np.float32),
+                np.zeros((0, 2), np.float32),
+                sapien.render.RenderMaterial(base_color=[0.8, 0.5, 0.3, 1.0]),
+            )
+        )
+        entity.add_component(visual)
+        entity.set_pose(sapien.Pose([0.5, 0, 0.2]))
+        self.scene.add_entity(entity)
+        body.mass = asset.mass
+        self._object, self._object_body, self._asset = entity, body, asset
+        self._park()
+
+    def place_object(self, T_object_world: np.ndarray) -> None:
+        self._park()
+        self._object.set_pose(_pose(T_object_world))
+        self._object_body.linear_velocity = np.zeros(3)
+        self._object_body.angular_velocity = np.zeros(3)
+
+    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+        T_root = T_palm_world @ self._T_root_palm
+        self._hand.set_root_pose(_pose(T_root))
+        self._hand.set_root_linear_velocity(np.zeros(3))
+        self._hand.set_root_angular_velocity(np.zeros(3))
+        qpos = np.zeros(len(self._active))
+        qpos[self._qpos_index] = self.gripper.joint_values(actuators)[0]
+        self._hand.set_qpos(qpos)
+        self._hand.set_qvel(np.zeros(len(self._active)))
+        self._anchor.entity.set_pose(_pose(T_root))
+        self.command(T_palm_world, actuators)
+
+    def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+        self._anchor.kinematic_target = _pose(T_palm_world @ self._T_root_palm)
+        for joint, q in zip(self._driven, self.gripper.joint_targets(actuators), strict=True):
+            joint.set_drive_target(float(q))
+
+    def step(self, seconds: float) -> None:
+        self._clock = max(self._clock, self.time) + seconds
+        n = round((self._clock - self.time) / self.config.timestep)
+        for _ in range(max(0, n)):
+            self.scene.step()
+        self._steps += max(0, n)
+
+    def object_pose(self) -> np.ndarray:
+        return _matrix(self._object.pose)
+
+    def object_speed(self) -> float:
+        return float(np.linalg.norm(self._object_body.linear_velocity))
+
+    def observe_points(self) -> tuple[np.ndarray, np.ndarray]:
+        self.scene.update_render()
+        self._camera.take_picture()
+        position = self._camera.get_picture("Position")  # OpenGL camera frame: x right, y up, looking along -z
+        segmentation = self._camera.get_picture("Segmentation")
+        mask = segmentation[..., 1] == self._object.per_scene_id
+        p_gl = position[mask][:, :3].astype(float)
+        T_gl_world = _matrix(self._camera.entity.pose) @ make_transform(
+            np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]), np.zeros(3)
+        )
+        return p_gl @ T_gl_world[:3, :3].T + T_gl_world[:3, 3], self._eye.copy()
+
+    def fingertips_world(self) -> np.ndarray:
+        frames = [_matrix(link.entity_pose) for link in self._tip_links]
+        return np.array([T[:3, :3] @ tip + T[:3, 3] for T, tip in zip(frames, self._tip_offsets, strict=True)])
+
+    def fingers_touching_object(self) -> np.ndarray:
+        touching = np.zeros(self.gripper.n_fingers, bool)
+        for contact in self.scene.get_contacts():
+            bodies = contact.bodies
+            if self._object_body not in bodies:
+                continue
+            other = bodies[1] if bodies[0] is self._object_body else bodies[0]
+            finger = self._finger_of_link.get(other)
+            if finger is not None and any(p.separation < 1e-3 for p in contact.points):
+                touching[finger] = True
+        return touching
+
+    def link_poses_world(self) -> dict[str, np.ndarray]:
+        return {name: _matrix(link.entity_pose) for name, link in self._links.items()}
+
+    def loop_gaps(self) -> np.ndarray:
+        gaps = []
+        for loop in self.gripper.spec.closed_loops:
+            Ta = _matrix(self._links[loop.link_a].entity_pose)
+            Tb = _matrix(self._links[loop.link_b].entity_pose)
+            gaps.append(np.linalg.norm(Ta[:3, :3] @ loop.point_a + Ta[:3, 3] - Tb[:3, :3] @ loop.point_b - Tb[:3, 3]))
+        return np.array(gaps)
+
+    def is_unstable(self) -> bool:
+        position = np.asarray(self._object.pose.p, float)
+        speed = np.linalg.norm(self._object_body.linear_velocity)
+        return bool(not np.all(np.isfinite(position)) or speed > 50.0)
+
+    @property
+    def time(self) -> float:
+        return self._steps * self.config.timestep
+
+    @property
+    def steps(self) -> int:
+        return self._steps
+
+    def info(self) -> dict[str, Any]:
+        return {
+            "backend": "sapien",
+            "version": self._sapien.__version__,
+            "timestep": self.config.timestep,
+            "solver": f"PhysX TGS, {self.config.position_iterations} position iterations",
+            "gripper_friction": self.gripper.spec.friction,
+            "object_friction": self._asset.friction if self._asset else None,
+            "renderer": "SAPIEN Vulkan",
+        }
+
+    def close(self) -> None:
+        self.scene = None

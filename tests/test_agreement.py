@@ -1,0 +1,71 @@
+"""Every backend against MuJoCo: same object pose → same observed cloud; every backend runs a trial end to end.
+
+(Fingertip agreement with the kinematic model, and so between backends, is in test_backends.py.)"""
+
+import numpy as np
+import pytest
+from conftest import registered, write_suite
+
+from egbench.protocol import resolve_protocol
+from egbench.workspace import chamfer
+
+OTHER_BACKENDS = [name for name in registered("simulators") if name != "mujoco"]
+
+
+@pytest.mark.mujoco
+@pytest.mark.parametrize("simulator", OTHER_BACKENDS)
+def test_observed_clouds_agree_with_mujoco(simulator, camera, registry):
+    from egbench.folders import resolve_gripper
+    from egbench.objects.selection import open_object_set
+    from egbench.trial import random_object_pose
+
+    settings = resolve_protocol("efficientgrasp-v1")
+    gripper = resolve_gripper(registry, "parallel_jaw")
+    objects = open_object_set(registry, "primitives", {}, 0)
+    scenes = [registry.get("simulators", name)().make_scene(gripper, camera) for name in ("mujoco", simulator)]
+    for name in ("box_000", "cylinder_001", "sphere_002"):
+        asset = objects.load(name)
+        pose = random_object_pose(asset, settings, np.random.default_rng(1))
+        clouds = []
+        for scene in scenes:
+            scene.load_object(asset)
+            scene.place_object(pose)
+            clouds.append(scene.observe_points()[0])
+        assert abs(len(clouds[0]) - len(clouds[1])) < 0.01 * len(clouds[0]), (len(clouds[0]), len(clouds[1]))
+        assert chamfer(clouds[0], clouds[1]) < 2e-3
+    for scene in scenes:
+        scene.close()
+
+
+@pytest.mark.parametrize("simulator", registered("simulators"))
+def test_a_trial_runs_end_to_end_and_records_the_physics_settings(simulator, tmp_path, registry):
+    from egbench.runner import WorkerContext
+    from egbench.suite import expand, load_suite
+
+    spec = expand(load_suite(write_suite(tmp_path / "s.yaml", simulators=[simulator])), registry)[0]
+    result = WorkerContext(registry).run(spec, tmp_path, record=True)
+    assert not (result.failure or "").startswith("error:"), result.details
+    assert result.backend["backend"] == simulator and result.recording
+    assert result.backend["timestep"] > 0 and result.backend["solver"] and result.backend["gripper_friction"] > 0
+
+
+def test_compare_pairs_the_same_trials_across_every_backend(tmp_path, registry):
+    from egbench.compare import compare_backends, to_markdown
+    from egbench.runner import run_suite
+    from egbench.store import ResultStore
+    from egbench.suite import load_suite
+
+    simulators = registered("simulators")
+    suite = write_suite(tmp_path / "s.yaml", simulators=simulators, object_sets=[{"name": "primitives", "count": 1}])
+    run_suite(load_suite(suite), tmp_path / "out", registry, record=False)
+    store = ResultStore(tmp_path / "out", create=False)
+    comparison = compare_backends(store.rows())
+    store.close()
+    assert comparison.simulators == sorted(simulators)
+    assert all(n == 2 for _, n in comparison.agreement.values()), comparison.agreement
+    (cells,) = comparison.success.values()
+    assert {sim: n for sim, (_, n) in cells.items()} == dict.fromkeys(simulators, 2)
+    for sim in simulators:
+        assert float(comparison.settings[sim]["timestep"]) > 0 and comparison.settings[sim]["solver"]
+    report = to_markdown(comparison)
+    assert all(f"| {sim}" in report or f" {sim} |" in report for sim in simulators)
