@@ -43,6 +43,16 @@ def matrix_from_wxyz(q) -> np.ndarray:
     return Rotation.from_quat([x, y, z, w]).as_matrix()
 
 
+def transform_from_wxyz(q_wxyz, position) -> np.ndarray:
+    """A pose read back from a physics engine; all NaN when the engine has blown up (a zero or non-finite
+    quaternion), so the protocol's instability check sees it instead of a crash."""
+    q = np.asarray(q_wxyz, float)
+    norm = np.linalg.norm(q)
+    if not np.isfinite(norm) or norm < 1e-9:
+        return np.full((4, 4), np.nan)
+    return make_transform(matrix_from_wxyz(q / norm), np.asarray(position, float))
+
+
 def axis_angle_matrices(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
     """Rotations about one unit axis by a batch of angles: (B,) → (B, 3, 3), Rodrigues' formula."""
     kx, ky, kz = axis

@@ -159,8 +159,8 @@ def execute(
     _ramp(scene, settings.close_s, settings, None, closing, trace, "close", (T_grasp, a_close))
     _ramp(scene, settings.squeeze_s, settings, None, None, trace, "squeeze", (T_grasp, a_close))
     touching_after_close = int(scene.fingers_touching_object().sum())
-    achieved = scene.fingertips_world()
     unstable = scene.is_unstable()
+    achieved = scene.fingertips_world()
     if not unstable:
         lift = interpolate_poses(T_grasp, T_lifted, _fractions(settings.lift_s, settings))
         _ramp(scene, settings.lift_s, settings, lift, None, trace, "lift", (T_lifted, a_close))

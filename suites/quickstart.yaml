@@ -1,8 +1,9 @@
-# The quickstart: both built-in grippers, random contacts + analytic IK, in MuJoCo, on embedded objects
-# (no download). About 40 trials; a few minutes on 2 cores.
+# The quickstart: two built-in grippers, random contacts + analytic IK, in all three simulators, on embedded
+# objects (no download). 120 trials (every trial seed meets the same object pose on each backend); a few minutes
+# on 2 cores. `egbench compare runs/quickstart` then puts the backends side by side.
 name: quickstart
 seed: 0
-simulators: [mujoco]
+simulators: [mujoco, pybullet, sapien]
 grippers: [barrett_bh8_280, parallel_jaw]
 generators: [random]
 ik_solvers: [analytic]

@@ -4,7 +4,7 @@
 
 import numpy as np
 import pytest
-from conftest import registered, write_suite
+from conftest import REPO, registered, write_suite
 
 from egbench.protocol import resolve_protocol
 from egbench.workspace import chamfer
@@ -69,3 +69,25 @@ def test_compare_pairs_the_same_trials_across_every_backend(tmp_path, registry):
         assert float(comparison.settings[sim]["timestep"]) > 0 and comparison.settings[sim]["solver"]
     report = to_markdown(comparison)
     assert all(f"| {sim}" in report or f" {sim} |" in report for sim in simulators)
+
+
+@pytest.mark.parametrize("simulator", registered("simulators"))
+def test_a_trial_outcome_does_not_depend_on_the_trials_before_it(simulator, tmp_path, registry):
+    from egbench.runner import WorkerContext
+    from egbench.suite import expand, load_suite
+
+    # Three quickstart trials (two objects) whose outcomes changed with their order while SAPIEN reused a scene.
+    specs = expand(load_suite(REPO / "suites" / "quickstart.yaml"), registry)
+    specs = sorted(
+        (spec for spec in specs if spec.simulator == simulator and spec.gripper == "parallel_jaw"),
+        key=lambda spec: spec.trial_id,
+    )[:3]
+
+    def outcome(worker, spec):
+        result = worker.run(spec, tmp_path, record=False)
+        return result.failure, result.details.get("object_lift_m"), result.details.get("fingers_at_end")
+
+    worker = WorkerContext(registry)  # keeps its scene between trials, as a suite's worker does
+    forward = [outcome(worker, spec) for spec in specs]
+    backward = [outcome(worker, spec) for spec in reversed(specs)][::-1]
+    assert forward == backward

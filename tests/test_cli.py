@@ -16,7 +16,7 @@ def egbench(*args, cwd=REPO, env=None):
 def test_validate_prints_the_trial_count():
     out = egbench("validate", "suites/quickstart.yaml")
     assert out.returncode == 0, out.stderr
-    assert "ok, 40 trials" in out.stdout
+    assert "ok, 120 trials" in out.stdout
 
 
 def test_validate_unknown_plugin_exits_nonzero_with_one_line(tmp_path):

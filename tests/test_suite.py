@@ -86,6 +86,12 @@ def test_quickstart_suite_is_valid(registry):
     objects = {(s.object_set, s.object_name) for s in specs}
     assert len(objects) >= 5 and {s.gripper for s in specs} == {"barrett_bh8_280", "parallel_jaw"}
     assert all(s.trial_index < 2 for s in specs) and max(s.trial_index for s in specs) == 1
+    assert {s.simulator for s in specs} == {"mujoco", "pybullet", "sapien"}
+    # Same trial on every backend: the same seed, so the same object pose and camera.
+    seeds = {}
+    for s in specs:
+        seeds.setdefault((s.gripper, s.object_set, s.object_name, s.trial_index), set()).add(s.seed)
+    assert all(len(v) == 1 for v in seeds.values())
 
 
 def test_one_plugin_twice_with_different_options(tmp_path, registry):

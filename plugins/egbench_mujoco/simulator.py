@@ -11,11 +11,15 @@ from egbench.arm import Arm
 from egbench.errors import SimulatorUnavailableError
 from egbench.geometry import invert, make_transform, quat_wxyz
 from egbench.gripper import Gripper
+from egbench.physics import RULE, TABLE_FRICTION, pair_friction
 from egbench.types import ObjectAsset
 from egbench_mujoco.gl import RENDER_FIX, choose_gl_backend
 
-_GRIPPER_GROUP = 2  # collision bit of gripper geoms: they touch object and table, never each other
+# Collision bits: gripper geoms touch the table, never each other; the object touches the table, and the gripper
+# through explicit pairs, which carry the pair friction of egbench.physics.
 _WORLD_GROUP = 1
+_GRIPPER_GROUP = 2
+_OBJECT_GROUP = 4
 _MOUNTED = "gripper/"  # name prefix of a gripper attached to an arm
 
 
@@ -138,7 +142,7 @@ class MujocoScene:
 
         world = spec.worldbody
         table = world.add_geom(name="table", type=mj.mjtGeom.mjGEOM_PLANE, size=[1.5, 1.5, 0.01])
-        table.friction = [0.8, 0.005, 0.0001]
+        table.friction = [TABLE_FRICTION, 0.005, 0.0001]
         table.solref = [2 * cfg.timestep, 1.0]  # a hard table: a hand pressed into it stops, as on the real one
         table.contype, table.conaffinity = _WORLD_GROUP, _WORLD_GROUP | _GRIPPER_GROUP
         world.add_light(pos=[0.5, 0, 2.0], dir=[0, 0, -1], castshadow=False)
@@ -157,9 +161,18 @@ class MujocoScene:
             body.add_freejoint()
             geom = body.add_geom(name="object_geom", type=mj.mjtGeom.mjGEOM_MESH, meshname="object_mesh")
             geom.mass = asset.mass
-            geom.friction = [asset.friction, 0.005, 0.0001]
+            # MuJoCo takes the larger of two geoms' frictions: table and object both carry the object–table value.
+            object_table = pair_friction(TABLE_FRICTION, asset.friction)
+            table.friction = [object_table, 0.005, 0.0001]
+            geom.friction = [object_table, 0.005, 0.0001]
             geom.condim = 4
-            geom.contype, geom.conaffinity = _WORLD_GROUP, _WORLD_GROUP | _GRIPPER_GROUP
+            geom.contype, geom.conaffinity = _OBJECT_GROUP, _WORLD_GROUP
+            mu = pair_friction(g.spec.friction, asset.friction)
+            for i, hand_geom in enumerate(x for x in spec.geoms if x.contype == _GRIPPER_GROUP):
+                hand_geom.name = hand_geom.name or f"hand_geom_{i}"
+                pair = spec.add_pair(geomname1="object_geom", geomname2=hand_geom.name)
+                pair.condim = 4
+                pair.friction = [mu, mu, 0.005, 0.0001, 0.0001]
 
         self.model = spec.compile()
         self.data = mj.MjData(self.model)
@@ -363,6 +376,7 @@ class MujocoScene:
             "noslip_iterations": self.config.noslip_iterations,
             "gripper_friction": self.gripper.spec.friction,
             "object_friction": self._asset.friction if self._asset else None,
+            "friction_rule": RULE,
             "gl": __import__("os").environ.get("MUJOCO_GL"),
         }
 

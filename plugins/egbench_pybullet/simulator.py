@@ -15,8 +15,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.arm import Arm
 from egbench.errors import SimulatorUnavailableError
-from egbench.geometry import invert, make_transform, matrix_from_wxyz, quat_wxyz
+from egbench.geometry import invert, make_transform, quat_wxyz, transform_from_wxyz
 from egbench.gripper import Gripper
+from egbench.physics import RULE, TABLE_FRICTION
 from egbench.types import ObjectAsset
 
 
@@ -35,7 +36,7 @@ def _xyzw(R: np.ndarray) -> list[float]:
 
 def _matrix(position, xyzw) -> np.ndarray:
     x, y, z, w = xyzw
-    return make_transform(matrix_from_wxyz([w, x, y, z]), np.asarray(position, float))
+    return transform_from_wxyz([w, x, y, z], position)
 
 
 class PybulletSimulator:
@@ -73,7 +74,7 @@ class PybulletScene:
         c.setPhysicsEngineParameter(numSolverIterations=cfg.solver_iterations, erp=cfg.erp)
         plane = c.createCollisionShape(pb.GEOM_PLANE)
         self._table = c.createMultiBody(0, plane)
-        c.changeDynamics(self._table, -1, lateralFriction=0.8)
+        c.changeDynamics(self._table, -1, lateralFriction=TABLE_FRICTION)  # PyBullet multiplies: egbench's rule
         flags = pb.URDF_USE_INERTIA_FROM_FILE
         self._hand = c.loadURDF(str(g.description_path), basePosition=[0, 0, 1.0], useFixedBase=False, flags=flags)
         self._joint_index = {}
@@ -273,6 +274,7 @@ class PybulletScene:
             "erp": self.config.erp,
             "gripper_friction": self.gripper.spec.friction,
             "object_friction": self._asset.friction if self._asset else None,
+            "friction_rule": RULE,
             "renderer": "TinyRenderer",
         }
 

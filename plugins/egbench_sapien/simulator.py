@@ -13,11 +13,13 @@ from typing import Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
+from scipy.spatial import ConvexHull
 
 from egbench.arm import Arm
 from egbench.errors import SimulatorUnavailableError
-from egbench.geometry import invert, make_transform, matrix_from_wxyz, quat_wxyz
+from egbench.geometry import invert, make_transform, quat_wxyz, transform_from_wxyz
 from egbench.gripper import Gripper
+from egbench.physics import RULE, TABLE_FRICTION, pair_friction
 from egbench.types import ObjectAsset
 
 RENDER_FIX = (
@@ -43,7 +45,7 @@ def _pose(T: np.ndarray):
 
 
 def _matrix(pose) -> np.ndarray:
-    return make_transform(matrix_from_wxyz(np.asarray(pose.q, float)), np.asarray(pose.p, float))
+    return transform_from_wxyz(pose.q, pose.p)
 
 
 class SapienSimulator:
@@ -68,26 +70,48 @@ class SapienScene:
         self._object = None
         self._steps = 0
         self._clock = 0.0
-        sapien.physx.set_scene_config(enable_tgs=True, gravity=np.array([0, 0, -9.81], np.float32))
-        try:
-            render_system = sapien.render.RenderSystem()
-        except RuntimeError as exc:
-            raise SimulatorUnavailableError(f"sapien: no render device ({exc}); {RENDER_FIX}") from exc
-        self.scene = sapien.Scene([sapien.physx.PhysxCpuSystem(), render_system])
-        self.scene.set_timestep(config.timestep)
+        sapien.physx.set_scene_config(
+            enable_tgs=True,
+            enable_friction_every_iteration=True,
+            enable_enhanced_determinism=True,
+            gravity=np.array([0, 0, -9.81], np.float32),
+        )
         self._build_world()
 
     # --- world --------------------------------------------------------------------------------------------
     def _material(self, friction: float):
         return self._sapien.physx.PhysxMaterial(friction, friction, 0.0)
 
+    def _set_frictions(self, object_friction: float) -> None:
+        """PhysX averages two materials' coefficients; choose the three so that the object's two contacts get
+        egbench's pair frictions (the gripper–table contact gets what is left over)."""
+        object_table = pair_friction(TABLE_FRICTION, object_friction)
+        gripper_object = pair_friction(self.gripper.spec.friction, object_friction)
+        for material, mu in (
+            (self._table_material, object_table),
+            (self._object_material, object_table),
+            (self._gripper_material, max(0.0, 2 * gripper_object - object_table)),
+        ):
+            material.static_friction = material.dynamic_friction = mu
+
     def _build_world(self) -> None:
-        sapien, scene, g, cfg = self._sapien, self.scene, self.gripper, self.config
-        scene.add_ground(0.0, render=False, material=self._material(0.8))
+        """A new PhysX scene: PhysX keeps solver and contact caches across steps, so a scene reused from an
+        earlier trial would make a trial's outcome depend on the trials before it."""
+        sapien, g, cfg = self._sapien, self.gripper, self.config
+        try:
+            render_system = sapien.render.RenderSystem()
+        except RuntimeError as exc:
+            raise SimulatorUnavailableError(f"sapien: no render device ({exc}); {RENDER_FIX}") from exc
+        self.scene = scene = sapien.Scene([sapien.physx.PhysxCpuSystem(), render_system])
+        scene.set_timestep(cfg.timestep)
+        self._object = None
+        self._table_material = self._material(TABLE_FRICTION)
+        self._gripper_material = self._material(g.spec.friction)
+        self._object_material = self._material(0.8)
+        scene.add_ground(0.0, render=False, material=self._table_material)
         scene.set_ambient_light([0.5, 0.5, 0.5])
         loader = scene.create_urdf_loader()
         loader.fix_root_link = False
-        loader.set_material(g.spec.friction, g.spec.friction, 0.0)
         self._hand = loader.load(str(g.description_path))
         if self._hand is None:
             raise SimulatorUnavailableError(f"sapien: could not load {g.description_path}")
@@ -97,6 +121,7 @@ class SapienScene:
         for link in self._links.values():
             link.disable_gravity = True  # as MuJoCo's gravcomp: the wrist is position-controlled
             for shape in link.collision_shapes:
+                shape.set_physical_material(self._gripper_material)
                 shape.set_collision_groups([_GRIPPER_BIT, _WORLD_BIT, 0, 0])
         joints = {j.name: j for j in self._hand.get_active_joints()}
         self._active = list(joints)  # SAPIEN orders active joints breadth-first: map by name
@@ -159,14 +184,15 @@ class SapienScene:
     # --- scene interface ---------------------------------------------------------------------------------
     def load_object(self, asset: ObjectAsset) -> None:
         sapien = self._sapien
-        if self._object is not None:
-            self.scene.remove_entity(self._object)
+        self._build_world()
         entity = sapien.Entity()
         body = sapien.physx.PhysxRigidDynamicComponent()
         shape = sapien.physx.PhysxCollisionShapeConvexMesh(  # convex hull, as the other backends
-            asset.vertices.astype(np.float32), np.ones(3, np.float32), self._material(asset.friction)
+            asset.vertices.astype(np.float32), np.ones(3, np.float32), self._object_material
         )
+        self._set_frictions(asset.friction)
         shape.set_collision_groups([_WORLD_BIT, _WORLD_BIT | _GRIPPER_BIT, 0, 0])
+        shape.set_density(asset.mass / ConvexHull(asset.hull_vertices).volume)  # mass and inertia consistent
         body.attach(shape)
         entity.add_component(body)
         visual = sapien.render.RenderBodyComponent()
@@ -182,7 +208,6 @@ class SapienScene:
         entity.add_component(visual)
         entity.set_pose(sapien.Pose([0.5, 0, 0.2]))
         self.scene.add_entity(entity)
-        body.mass = asset.mass
         self._object, self._object_body, self._asset = entity, body, asset
         self._park()
 
@@ -262,9 +287,11 @@ class SapienScene:
         return np.array(gaps)
 
     def is_unstable(self) -> bool:
-        position = np.asarray(self._object.pose.p, float)
+        state = np.concatenate(
+            [self.object_pose().ravel(), _matrix(self._hand.get_root_pose()).ravel(), self._hand.get_qpos()]
+        )
         speed = np.linalg.norm(self._object_body.linear_velocity)
-        return bool(not np.all(np.isfinite(position)) or speed > 50.0)
+        return bool(not np.all(np.isfinite(state)) or speed > 50.0)
 
     @property
     def time(self) -> float:
@@ -282,6 +309,7 @@ class SapienScene:
             "solver": f"PhysX TGS, {self.config.position_iterations} position iterations",
             "gripper_friction": self.gripper.spec.friction,
             "object_friction": self._asset.friction if self._asset else None,
+            "friction_rule": RULE,
             "renderer": "SAPIEN Vulkan",
         }
 

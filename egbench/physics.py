@@ -1,0 +1,15 @@
+"""Contact friction of the trial world, one rule that every backend realises with its own mechanism.
+
+Engines combine two surfaces' friction coefficients differently (MuJoCo: the larger, PyBullet: the product, PhysX:
+the mean); left alone, the same gripper and object would grip 25 % harder in one engine than in another.
+"""
+
+from __future__ import annotations
+
+TABLE_FRICTION = 0.8
+RULE = "μ_pair = μ_a·μ_b (table 0.8)"
+
+
+def pair_friction(mu_a: float, mu_b: float) -> float:
+    """Coulomb friction of a contact between surfaces with coefficients ``mu_a`` and ``mu_b``."""
+    return mu_a * mu_b
