@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import concurrent.futures as cf
 import dataclasses
 import json
@@ -218,6 +219,7 @@ class RunSummary:
     succeeded: int
     errors: int = 0
     interrupted: bool = False
+    error_messages: collections.Counter = dataclasses.field(default_factory=collections.Counter)
 
 
 def provenance(registry: Registry, loaded: LoadedSuite) -> dict[str, Any]:
@@ -266,7 +268,9 @@ def run_suite(
         store.add(result)
         summary.ran += 1
         summary.succeeded += int(result.success)
-        summary.errors += int(bool(result.failure and result.failure.startswith("error:")))
+        if result.failure and result.failure.startswith("error:"):
+            summary.errors += 1
+            summary.error_messages[str(result.details.get("error", result.failure)).splitlines()[0]] += 1
         if on_result:
             on_result(result)
 

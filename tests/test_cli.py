@@ -104,3 +104,16 @@ def test_a_corrupt_store_is_one_line(tmp_path):
     out = egbench("results", tmp_path)
     assert out.returncode == 1 and "not a readable egbench results store" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_sapien_without_a_render_device_says_so_in_one_line_with_the_fix(tmp_path):
+    import os
+
+    objects = [{"name": "primitives", "count": 1}]
+    suite = write_suite(tmp_path / "s.yaml", simulators=["sapien"], object_sets=objects, trials_per_object=1)
+    env = {**os.environ, "VK_ICD_FILENAMES": str(tmp_path / "no_vulkan_driver.json")}
+    out = egbench("run", suite, "--out", tmp_path / "out", "--no-record", "--workers", "1", env=env)
+    assert out.returncode == 1, out.stdout + out.stderr
+    assert "Traceback" not in out.stdout + out.stderr
+    assert out.stdout.count("sapien: no render device") == 1
+    assert "mesa-vulkan-drivers" in out.stdout and "scripts/install.sh" in out.stdout

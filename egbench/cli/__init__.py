@@ -93,8 +93,10 @@ def run(
     if summary.errors:
         console.print(
             f"{summary.errors} trials ended in an error (see `egbench results {out_dir}`); they are not counted as "
-            "finished and run again next time"
+            "finished and run again next time:"
         )
+        for message, count in summary.error_messages.most_common():
+            console.print(f"  {count}× {message}", markup=False, highlight=False)
     if summary.interrupted:
         console.print("interrupted: every finished trial is stored; run the same command again to resume")
         raise typer.Exit(130)
