@@ -120,6 +120,12 @@ class Arm:
                 break
         return best
 
+    def follow(self, T_root_world: np.ndarray, q_previous: np.ndarray) -> np.ndarray:
+        """Joint targets for the next wrist pose along a path the trial has checked: IK warm-started from the
+        previous command, so consecutive targets stay on one branch."""
+        q, *_ = self.ik(T_root_world, seeds=[q_previous], iterations=20)
+        return q
+
     def reached(self, result) -> bool:
         _, position_error, rotation_error = result
         return position_error <= self.spec.position_tolerance and rotation_error <= self.spec.orientation_tolerance

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import REPO, write_suite
+from conftest import REPO, registered, write_suite
 
 from egbench.arm import Arm
 from egbench.geometry import make_transform
@@ -35,14 +35,36 @@ def test_poses_beyond_reach_are_unreachable(ur5):
     assert not ur5.reached(ur5.ik(make_transform(TOOL_DOWN, np.array([1.2, 0.0, 0.2]))))
 
 
-@pytest.mark.mujoco
-def test_gripper_on_the_ur5_runs_trials_and_lifts(tmp_path, registry):
+@pytest.mark.parametrize("simulator", registered("simulators"))
+def test_the_mounted_hand_follows_the_arm_in_every_backend(simulator, ur5, camera, registry):
+    from egbench.folders import resolve_gripper
+    from egbench.geometry import apply
+
+    gripper = resolve_gripper(registry, "ruth")  # a closed loop on the arm, too
+    scene = registry.get("simulators", simulator)().make_scene(gripper, camera, ur5)
+    T_palm = make_transform(TOOL_DOWN, np.array([0.5, 0.05, 0.25]))
+    actuators = gripper.actuator_ranges.mean(axis=1)
+    scene.set_gripper(T_palm, actuators)
+    for _ in range(50):  # 5 cm up in one second, as the protocol's lift
+        T_palm[2, 3] += 0.001
+        scene.command(T_palm, actuators)
+        scene.step(0.02)
+    scene.step(0.3)
+    predicted = apply(T_palm, gripper.fingertips_palm(actuators[None])[0])
+    error = np.linalg.norm(scene.fingertips_world() - predicted, axis=1)
+    scene.close()
+    assert error.max() < 1e-3, error
+
+
+@pytest.mark.parametrize("simulator", registered("simulators"))
+def test_gripper_on_the_ur5_runs_trials_and_lifts(simulator, tmp_path, registry):
     from egbench.runner import WorkerContext
     from egbench.suite import expand, load_suite
 
     path = write_suite(
         tmp_path / "s.yaml",
         seed=0,
+        simulators=[simulator],
         grippers=[{"name": "parallel_jaw", "arm": "ur5"}],
         object_sets=[{"name": "primitives", "count": 3, "include": ["cylinder_*", "sphere_*"]}],
         trials_per_object=1,

@@ -239,9 +239,7 @@ class MujocoScene:
         self._mj.mj_forward(self.model, self.data)
 
     def _arm_joints_for(self, T_palm_world: np.ndarray) -> np.ndarray:
-        """Arm IK warm-started from the last commanded joints (the trial checked reachability beforehand)."""
-        q, *_ = self.arm.ik(T_palm_world @ self._T_root_palm, seeds=[self._q_arm], iterations=20)
-        return q
+        return self.arm.follow(T_palm_world @ self._T_root_palm, self._q_arm)
 
     def _set_joints(self, q_arm: np.ndarray, actuators: np.ndarray) -> None:
         d = self.data

@@ -14,7 +14,6 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.arm import Arm
-from egbench.errors import SimulatorUnavailableError
 from egbench.geometry import invert, make_transform, quat_wxyz, transform_from_wxyz
 from egbench.gripper import Gripper
 from egbench.physics import RULE, TABLE_FRICTION
@@ -46,19 +45,18 @@ class PybulletSimulator:
         self.config = config or PybulletConfig()
 
     def make_scene(self, gripper: Gripper, camera: dict[str, Any], arm: Arm | None = None) -> PybulletScene:
-        if arm is not None:
-            raise SimulatorUnavailableError(f"pybullet: mounting a gripper on an arm ({arm.name}) is not built yet")
-        return PybulletScene(gripper, camera, self.config)
+        return PybulletScene(gripper, camera, self.config, arm)
 
 
 class PybulletScene:
-    def __init__(self, gripper: Gripper, camera: dict[str, Any], config: PybulletConfig):
+    def __init__(self, gripper: Gripper, camera: dict[str, Any], config: PybulletConfig, arm: Arm | None = None):
         import pybullet
         from pybullet_utils.bullet_client import BulletClient
 
         self._pb = pybullet
         self.client = BulletClient(connection_mode=pybullet.DIRECT)
-        self.gripper, self.camera, self.config = gripper, camera, config
+        self.gripper, self.camera, self.config, self.arm = gripper, camera, config, arm
+        self._q_arm = None if arm is None else arm.home.copy()
         self._asset: ObjectAsset | None = None
         self._object = None
         self._steps = 0
@@ -104,11 +102,14 @@ class PybulletScene:
                 self._inertial_pivot(b, loop.point_b),
             )
             c.changeConstraint(constraint, maxForce=200.0)
-        # The wrist: a fixed constraint between the world and the hand's base (centre of mass) moved every tick.
-        self._T_com_root = self._inertial_frame(-1)
+        self._T_com_root = self._inertial_frame(self._hand, -1)
         self._T_root_palm = invert(g.T_palm_root)
-        self._wrist = c.createConstraint(self._hand, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0])
-        c.changeConstraint(self._wrist, maxForce=cfg.wrist_force)
+        if self.arm is None:
+            # The wrist: a fixed constraint between the world and the hand's base (centre of mass) moved every tick.
+            self._wrist = c.createConstraint(self._hand, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1])
+            c.changeConstraint(self._wrist, maxForce=cfg.wrist_force)
+        else:
+            self._mount_on_arm()
         self._finger_of_link = {}
         for i, links in enumerate(g.finger_links()):
             for link in links:
@@ -118,14 +119,61 @@ class PybulletScene:
         self._setup_camera()
         self._park()
 
-    def _inertial_frame(self, link: int) -> np.ndarray:
+    def _inertial_frame(self, body: int, link: int) -> np.ndarray:
         """The link's centre-of-mass frame in its URDF link frame (PyBullet's pivots and base poses use it)."""
-        info = self.client.getDynamicsInfo(self._hand, link)
+        info = self.client.getDynamicsInfo(body, link)
         return _matrix(info[3], info[4])
 
     def _inertial_pivot(self, link: int, point_link) -> list[float]:
-        T = self._inertial_frame(link)
+        T = self._inertial_frame(self._hand, link)
         return list(T[:3, :3].T @ (np.asarray(point_link, float) - T[:3, 3]))
+
+    def _mount_on_arm(self) -> None:
+        """The arm on a fixed base, position-servoed; the hand welded to its flange; arm and hand never collide."""
+        pb, c, arm = self._pb, self.client, self.arm
+        T_base = arm.spec.base.matrix()
+        self._arm = c.loadURDF(
+            str(arm.description_path), T_base[:3, 3].tolist(), _xyzw(T_base[:3, :3]), useFixedBase=True
+        )
+        links = {c.getJointInfo(self._arm, j)[12].decode(): j for j in range(c.getNumJoints(self._arm))}
+        joints = {c.getJointInfo(self._arm, j)[1].decode(): j for j in range(c.getNumJoints(self._arm))}
+        self._arm_joints = [joints[name] for name in arm.joints]
+        for arm_link in [-1, *links.values()]:
+            for hand_link in self._link_index.values():
+                c.setCollisionFilterPair(self._arm, self._hand, arm_link, hand_link, 0)
+        flange = links[arm.spec.flange]
+        T_parent = invert(self._inertial_frame(self._arm, flange)) @ arm.spec.mount.matrix()
+        T_child = invert(self._T_com_root)
+        self._wrist = c.createConstraint(
+            self._arm,
+            flange,
+            self._hand,
+            -1,
+            pb.JOINT_FIXED,
+            [0, 0, 0],
+            T_parent[:3, 3].tolist(),
+            T_child[:3, 3].tolist(),
+            _xyzw(T_parent[:3, :3]),
+            _xyzw(T_child[:3, :3]),
+        )
+        c.changeConstraint(self._wrist, maxForce=self.config.wrist_force)
+
+    def _set_arm(self, q_arm: np.ndarray) -> None:
+        self._q_arm = q_arm
+        for j, q in zip(self._arm_joints, q_arm, strict=True):
+            self.client.resetJointState(self._arm, j, float(q), 0.0)
+        self._command_arm(q_arm)
+
+    def _command_arm(self, q_arm: np.ndarray) -> None:
+        self._q_arm = q_arm
+        n = len(self._arm_joints)
+        self.client.setJointMotorControlArray(
+            self._arm,
+            self._arm_joints,
+            self._pb.POSITION_CONTROL,
+            targetPositions=q_arm.tolist(),
+            forces=[self.arm.spec.max_force] * n,
+        )
 
     def _setup_camera(self) -> None:
         cam = self.camera
@@ -142,8 +190,13 @@ class PybulletScene:
         self._R_cam_world = np.stack([right, np.cross(right, forward), -forward], axis=1)
 
     def _park(self) -> None:
-        T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
-        self.set_gripper(T_park, self.gripper.open_actuators)
+        """Out of the camera's way: the floating gripper high above the table, the arm at home; hand open."""
+        if self.arm is None:
+            T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
+            self.set_gripper(T_park, self.gripper.open_actuators)
+        else:
+            self._set_arm(self.arm.home.copy())
+            self._place_hand(self.arm.root_world(self.arm.home)[0], self.gripper.open_actuators)
 
     # --- scene interface ---------------------------------------------------------------------------------
     def load_object(self, asset: ObjectAsset) -> None:
@@ -166,25 +219,38 @@ class PybulletScene:
         )
         self.client.resetBaseVelocity(self._object, [0, 0, 0], [0, 0, 0])
 
-    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+    def _place_hand(self, T_root_world: np.ndarray, actuators: np.ndarray) -> None:
         c = self.client
-        T_com = T_palm_world @ self._T_root_palm @ self._T_com_root
+        T_com = T_root_world @ self._T_com_root
         c.resetBasePositionAndOrientation(self._hand, T_com[:3, 3].tolist(), _xyzw(T_com[:3, :3]))
         c.resetBaseVelocity(self._hand, [0, 0, 0], [0, 0, 0])
         for j, q in zip(self._movable, self.gripper.joint_values(actuators)[0], strict=True):
             c.resetJointState(self._hand, j, float(q), 0.0)
+        self._command_hand(actuators)
+
+    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+        T_root = T_palm_world @ self._T_root_palm
+        if self.arm is not None:
+            self._set_arm(self.arm.follow(T_root, self._q_arm))
+        self._place_hand(T_root, actuators)
         self.command(T_palm_world, actuators)
 
     def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
-        c = self.client
-        T_com = T_palm_world @ self._T_root_palm @ self._T_com_root
-        c.changeConstraint(
-            self._wrist,
-            jointChildPivot=T_com[:3, 3].tolist(),
-            jointChildFrameOrientation=_xyzw(T_com[:3, :3]),
-            maxForce=self.config.wrist_force,
-        )
-        c.setJointMotorControlArray(
+        T_root = T_palm_world @ self._T_root_palm
+        if self.arm is not None:
+            self._command_arm(self.arm.follow(T_root, self._q_arm))
+        else:
+            T_com = T_root @ self._T_com_root
+            self.client.changeConstraint(
+                self._wrist,
+                jointChildPivot=T_com[:3, 3].tolist(),
+                jointChildFrameOrientation=_xyzw(T_com[:3, :3]),
+                maxForce=self.config.wrist_force,
+            )
+        self._command_hand(actuators)
+
+    def _command_hand(self, actuators: np.ndarray) -> None:
+        self.client.setJointMotorControlArray(
             self._hand,
             self._driven,
             self._pb.POSITION_CONTROL,

@@ -55,17 +55,16 @@ class SapienSimulator:
         self.config = config or SapienConfig()
 
     def make_scene(self, gripper: Gripper, camera: dict[str, Any], arm: Arm | None = None) -> SapienScene:
-        if arm is not None:
-            raise SimulatorUnavailableError(f"sapien: mounting a gripper on an arm ({arm.name}) is not built yet")
-        return SapienScene(gripper, camera, self.config)
+        return SapienScene(gripper, camera, self.config, arm)
 
 
 class SapienScene:
-    def __init__(self, gripper: Gripper, camera: dict[str, Any], config: SapienConfig):
+    def __init__(self, gripper: Gripper, camera: dict[str, Any], config: SapienConfig, arm: Arm | None = None):
         import sapien
 
         self._sapien = sapien
-        self.gripper, self.camera, self.config = gripper, camera, config
+        self.gripper, self.camera, self.config, self.arm = gripper, camera, config, arm
+        self._q_arm = None if arm is None else arm.home.copy()
         self._asset: ObjectAsset | None = None
         self._object = None
         self._steps = 0
@@ -118,11 +117,7 @@ class SapienScene:
         self._hand.set_solver_position_iterations(cfg.position_iterations)
         self._hand.set_solver_velocity_iterations(cfg.velocity_iterations)
         self._links = {link.name: link for link in self._hand.get_links()}
-        for link in self._links.values():
-            link.disable_gravity = True  # as MuJoCo's gravcomp: the wrist is position-controlled
-            for shape in link.collision_shapes:
-                shape.set_physical_material(self._gripper_material)
-                shape.set_collision_groups([_GRIPPER_BIT, _WORLD_BIT, 0, 0])
+        self._no_gravity_no_self_contact(self._links.values())
         joints = {j.name: j for j in self._hand.get_active_joints()}
         self._active = list(joints)  # SAPIEN orders active joints breadth-first: map by name
         self._qpos_index = np.array([self._active.index(n) for n in g.movable_joints])
@@ -142,18 +137,17 @@ class SapienScene:
             drive.set_limit_x(0, 0)
             drive.set_limit_y(0, 0)
             drive.set_limit_z(0, 0)
-        # The wrist: a kinematic body the protocol moves, welded to the hand's root.
-        anchor = sapien.Entity()
-        self._anchor = sapien.physx.PhysxRigidDynamicComponent()
-        self._anchor.kinematic = True
-        anchor.add_component(self._anchor)
-        anchor.set_pose(sapien.Pose([0, 0, 1.0]))
-        scene.add_entity(anchor)
-        weld = scene.create_drive(self._anchor, sapien.Pose(), self._links[g.root_link], sapien.Pose())
-        for limit in (weld.set_limit_x, weld.set_limit_y, weld.set_limit_z):
-            limit(0, 0)
-        weld.set_limit_twist(0, 0)
-        weld.set_limit_cone(0, 0)
+        if self.arm is None:
+            # The wrist: a kinematic body the protocol moves, welded to the hand's root.
+            anchor = sapien.Entity()
+            self._anchor = sapien.physx.PhysxRigidDynamicComponent()
+            self._anchor.kinematic = True
+            anchor.add_component(self._anchor)
+            anchor.set_pose(sapien.Pose([0, 0, 1.0]))
+            scene.add_entity(anchor)
+            self._weld(self._anchor, np.eye(4))
+        else:
+            self._mount_on_arm()
         self._T_root_palm = invert(g.T_palm_root)
         self._finger_of_link = {}
         for i, links in enumerate(g.finger_links()):
@@ -163,6 +157,54 @@ class SapienScene:
         self._tip_offsets = np.array([f.tip for f in g.spec.fingers])
         self._setup_camera()
         self._park()
+
+    def _no_gravity_no_self_contact(self, links) -> None:
+        """As MuJoCo's gravcomp (wrist and arm are position-controlled); gripper and arm shapes touch the table
+        and the object, never each other."""
+        for link in links:
+            link.disable_gravity = True
+            for shape in link.collision_shapes:
+                shape.set_physical_material(self._gripper_material)
+                shape.set_collision_groups([_GRIPPER_BIT, _WORLD_BIT, 0, 0])
+
+    def _weld(self, parent, T_root_parent: np.ndarray) -> None:
+        """Join the hand's root rigidly to ``parent`` (at ``T_root_parent`` in its frame): a drive locked in all six
+        directions."""
+        weld = self.scene.create_drive(
+            parent, _pose(T_root_parent), self._links[self.gripper.root_link], self._sapien.Pose()
+        )
+        for limit in (weld.set_limit_x, weld.set_limit_y, weld.set_limit_z, weld.set_limit_twist):
+            limit(0, 0)
+        weld.set_limit_cone(0, 0)
+
+    def _mount_on_arm(self) -> None:
+        arm, cfg = self.arm, self.config
+        loader = self.scene.create_urdf_loader()
+        loader.fix_root_link = True
+        self._arm = loader.load(str(arm.description_path))
+        self._arm.set_root_pose(_pose(arm.spec.base.matrix()))
+        self._arm.set_solver_position_iterations(cfg.position_iterations)
+        arm_links = {link.name: link for link in self._arm.get_links()}
+        self._no_gravity_no_self_contact(arm_links.values())
+        joints = {j.name: j for j in self._arm.get_active_joints()}
+        self._arm_joints = [joints[name] for name in arm.joints]
+        self._arm_qpos_index = np.array([list(joints).index(name) for name in arm.joints])
+        for joint in self._arm_joints:
+            joint.set_friction(0.0)
+            joint.set_drive_properties(arm.spec.kp, 2 * np.sqrt(arm.spec.kp), arm.spec.max_force)
+        self._weld(arm_links[arm.spec.flange], arm.spec.mount.matrix())
+
+    def _set_arm(self, q_arm: np.ndarray) -> None:
+        qpos = np.zeros(len(self._arm_joints))
+        qpos[self._arm_qpos_index] = q_arm
+        self._arm.set_qpos(qpos)
+        self._arm.set_qvel(np.zeros(len(qpos)))
+        self._command_arm(q_arm)
+
+    def _command_arm(self, q_arm: np.ndarray) -> None:
+        self._q_arm = q_arm
+        for joint, q in zip(self._arm_joints, q_arm, strict=True):
+            joint.set_drive_target(float(q))
 
     def _setup_camera(self) -> None:
         cam = self.camera
@@ -178,8 +220,13 @@ class SapienScene:
         self._eye = eye
 
     def _park(self) -> None:
-        T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
-        self.set_gripper(T_park, self.gripper.open_actuators)
+        """Out of the camera's way: the floating gripper high above the table, the arm at home; hand open."""
+        if self.arm is None:
+            T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
+            self.set_gripper(T_park, self.gripper.open_actuators)
+        else:
+            self._set_arm(self.arm.home.copy())
+            self._place_hand(self.arm.root_world(self.arm.home)[0], self.gripper.open_actuators)
 
     # --- scene interface ---------------------------------------------------------------------------------
     def load_object(self, asset: ObjectAsset) -> None:
@@ -217,20 +264,34 @@ class SapienScene:
         self._object_body.linear_velocity = np.zeros(3)
         self._object_body.angular_velocity = np.zeros(3)
 
-    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
-        T_root = T_palm_world @ self._T_root_palm
-        self._hand.set_root_pose(_pose(T_root))
+    def _place_hand(self, T_root_world: np.ndarray, actuators: np.ndarray) -> None:
+        self._hand.set_root_pose(_pose(T_root_world))
         self._hand.set_root_linear_velocity(np.zeros(3))
         self._hand.set_root_angular_velocity(np.zeros(3))
         qpos = np.zeros(len(self._active))
         qpos[self._qpos_index] = self.gripper.joint_values(actuators)[0]
         self._hand.set_qpos(qpos)
         self._hand.set_qvel(np.zeros(len(self._active)))
-        self._anchor.entity.set_pose(_pose(T_root))
+        self._command_hand(actuators)
+
+    def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
+        T_root = T_palm_world @ self._T_root_palm
+        if self.arm is None:
+            self._anchor.entity.set_pose(_pose(T_root))
+        else:
+            self._set_arm(self.arm.follow(T_root, self._q_arm))
+        self._place_hand(T_root, actuators)
         self.command(T_palm_world, actuators)
 
     def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
-        self._anchor.kinematic_target = _pose(T_palm_world @ self._T_root_palm)
+        T_root = T_palm_world @ self._T_root_palm
+        if self.arm is None:
+            self._anchor.kinematic_target = _pose(T_root)
+        else:
+            self._command_arm(self.arm.follow(T_root, self._q_arm))
+        self._command_hand(actuators)
+
+    def _command_hand(self, actuators: np.ndarray) -> None:
         for joint, q in zip(self._driven, self.gripper.joint_targets(actuators), strict=True):
             joint.set_drive_target(float(q))
 
