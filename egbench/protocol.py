@@ -28,6 +28,11 @@ class ProtocolSettings(BaseModel):
     placement_centre: list[float] = Field([0.5, 0.0], min_length=2, max_length=2)
     placement_radius: float = Field(0.05, ge=0)
     random_orientation: bool = True
+    stable_rest: bool = Field(
+        True,
+        description="orient the object in one of its stable rest poses (drawn by their probabilities) with a random "
+        "yaw, instead of any orientation: it lands at rest, in the same pose in every backend",
+    )
     drop_height: float = Field(0.01, ge=0, description="gap below the object's lowest point when dropped")
     settle_max_s: float = Field(2.0, gt=0)
     settle_speed: float = Field(0.005, gt=0, description="settled when slower than this (m/s)")

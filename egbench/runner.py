@@ -22,10 +22,11 @@ from egbench.folders import resolve_arm, resolve_gripper
 from egbench.gripper import Gripper
 from egbench.objects.selection import open_object_set
 from egbench.protocol import ProtocolSettings
+from egbench.protocols import Scene
 from egbench.registry import Registry
 from egbench.store import ResultStore
 from egbench.suite import LoadedSuite, expand
-from egbench.types import FailureReason, TrialResult, TrialSpec
+from egbench.types import FailureReason, ObjectAsset, TrialResult, TrialSpec
 
 RECORDINGS = "recordings"
 MAX_SCENES = 2  # per worker; trials are sorted so that those sharing a scene run together
@@ -51,7 +52,9 @@ class WorkerContext:
         for key in scenes[: max(0, len(scenes) - keep)]:
             self._cache.pop(key).close()
 
-    def _plugin(self, kind: str, name: str, options: dict[str, Any]) -> Any:
+    def plugin(self, kind: str, name: str, options: dict[str, Any]) -> Any:
+        """A plugin instance with these options, built once per process."""
+
         def build():
             cls = self.registry.get(kind, name)
             config_cls = getattr(cls, "Config", None)
@@ -74,6 +77,36 @@ class WorkerContext:
         path = spec.plugin_options.get("gripper", {}).get("path")
         return self._cached(("gripper", spec.gripper, path), lambda: resolve_gripper(self.registry, spec.gripper, path))
 
+    def asset(self, spec: TrialSpec) -> ObjectAsset:
+        options = spec.plugin_options["object_set"]
+        object_set = self._cached(
+            ("object_set", spec.object_set, json.dumps(options, sort_keys=True), spec.suite_seed),
+            lambda: open_object_set(self.registry, spec.object_set, options, spec.suite_seed),
+        )
+        return self._cached(("asset", id(object_set), spec.object_name), lambda: object_set.load(spec.object_name))
+
+    def scene(self, spec: TrialSpec, gripper: Gripper) -> Scene:
+        """The trial's scene, built once per (arm, simulator and options, gripper, camera) and reused."""
+        options = spec.plugin_options["simulator"]
+        simulator = self.plugin("simulators", spec.simulator, options)
+        arm = self.arm(spec)
+        camera = spec.protocol["camera"]
+        key = (
+            "scene",
+            spec.arm,
+            spec.simulator,
+            json.dumps(options, sort_keys=True),
+            gripper.name,
+            gripper.content_hash,
+            json.dumps(camera, sort_keys=True),
+        )
+        return self._cached(
+            key,
+            lambda: (
+                simulator.make_scene(gripper, camera) if arm is None else simulator.make_scene(gripper, camera, arm=arm)
+            ),
+        )
+
     def run(self, spec: TrialSpec, out_dir: Path | None, record: bool) -> TrialResult:
         from egbench.trial import run_trial
 
@@ -84,34 +117,11 @@ class WorkerContext:
         try:
             gripper = self.gripper(spec)
             options = spec.plugin_options
-            object_set = self._cached(
-                ("object_set", spec.object_set, json.dumps(options["object_set"], sort_keys=True), spec.suite_seed),
-                lambda: open_object_set(self.registry, spec.object_set, options["object_set"], spec.suite_seed),
-            )
-            asset = self._cached(("asset", id(object_set), spec.object_name), lambda: object_set.load(spec.object_name))
-            simulator = self._plugin("simulators", spec.simulator, options["simulator"])
-            arm = self.arm(spec)
-            scene_key = (
-                "scene",
-                spec.arm,
-                spec.simulator,
-                json.dumps(options["simulator"], sort_keys=True),
-                gripper.name,
-                gripper.content_hash,
-                json.dumps(spec.protocol["camera"], sort_keys=True),
-            )
-            camera = spec.protocol["camera"]
-            scene = self._cached(
-                scene_key,
-                lambda: (
-                    simulator.make_scene(gripper, camera)
-                    if arm is None
-                    else simulator.make_scene(gripper, camera, arm=arm)
-                ),
-            )
-            generator = self._plugin("contact_generators", spec.generator, options["generator"])
-            ik = self._plugin("ik_solvers", spec.ik_solver, options["ik_solver"])
-            result = run_trial(spec, scene, gripper, asset, generator, ik, settings, record, arm)
+            asset = self.asset(spec)
+            scene = self.scene(spec, gripper)
+            generator = self.plugin("contact_generators", spec.generator, options["generator"])
+            ik = self.plugin("ik_solvers", spec.ik_solver, options["ik_solver"])
+            result = run_trial(spec, scene, gripper, asset, generator, ik, settings, record, self.arm(spec))
             backend = scene.info()
             failure = result["failure"]
         except EgbenchError as exc:

@@ -42,7 +42,14 @@ def _timed(timings: dict[str, float], phase: str):
 
 def random_object_pose(asset: ObjectAsset, settings: ProtocolSettings, rng: np.random.Generator) -> np.ndarray:
     """A seeded pose above the placement area, its lowest point ``drop_height`` above the table."""
-    R = Rotation.random(random_state=rng).as_matrix() if settings.random_orientation else np.eye(3)
+    if settings.random_orientation and settings.stable_rest:
+        rest, probabilities = asset.stable_rest_poses
+        yaw = Rotation.from_euler("z", rng.uniform(0, 2 * np.pi)).as_matrix()
+        R = yaw @ rest[rng.choice(len(rest), p=probabilities)]
+    elif settings.random_orientation:
+        R = Rotation.random(random_state=rng).as_matrix()
+    else:
+        R = np.eye(3)
     radius = settings.placement_radius * np.sqrt(rng.random())
     angle = rng.uniform(0, 2 * np.pi)
     cx, cy = settings.placement_centre

@@ -37,6 +37,44 @@ def test_observed_clouds_agree_with_mujoco(simulator, camera, registry):
         scene.close()
 
 
+@pytest.mark.mujoco
+@pytest.mark.parametrize("simulator", OTHER_BACKENDS)
+def test_the_same_seed_settles_the_object_in_the_same_pose_as_mujoco(simulator, camera, registry):
+    from egbench.folders import resolve_gripper
+    from egbench.objects.selection import open_object_set
+    from egbench.trial import random_object_pose, settle
+
+    settings = resolve_protocol("efficientgrasp-v1")
+    gripper = resolve_gripper(registry, "parallel_jaw")
+    scenes = [registry.get("simulators", name)().make_scene(gripper, camera) for name in ("mujoco", simulator)]
+    objects = [
+        (open_object_set(registry, "primitives", {}, 0), ["box_000", "cylinder_001", "capsule_003"]),
+        (open_object_set(registry, "pybullet_data", {"include": ["duck", "mug"]}, 0), ["duck", "mug"]),
+    ]
+    offsets = []
+    for object_set, names in objects:
+        for name in names:
+            asset = object_set.load(name)
+            for seed in range(2):
+                poses = []
+                for scene in scenes:
+                    scene.load_object(asset)
+                    scene.place_object(random_object_pose(asset, settings, np.random.default_rng(seed)))
+                    settle(scene, settings)
+                    poses.append(scene.object_pose())
+                offset_mm = np.linalg.norm(poses[1][:3, 3] - poses[0][:3, 3]) * 1000
+                cos = (np.trace(poses[1][:3, :3] @ poses[0][:3, :3].T) - 1) / 2
+                angle_deg = np.degrees(np.arccos(np.clip(cos, -1, 1)))
+                offsets.append((offset_mm, angle_deg))
+    for scene in scenes:
+        scene.close()
+    offsets = np.array(offsets)
+    # Rounded hulls (the capsule) can still roll a little differently; nearly every rest pose agrees to a fraction
+    # of a millimetre.
+    assert np.median(offsets, axis=0).max() < 0.5, offsets
+    assert np.mean((offsets[:, 0] < 1.0) & (offsets[:, 1] < 1.0)) >= 0.8, offsets
+
+
 @pytest.mark.parametrize("simulator", registered("simulators"))
 def test_a_trial_runs_end_to_end_and_records_the_physics_settings(simulator, tmp_path, registry):
     from egbench.runner import WorkerContext

@@ -23,7 +23,10 @@ def test_pybullet_data_ships_named_and_random_objects(registry):
     assert {"duck", "mug", "teddy"} <= set(names) and "random_urdfs/999" in names
     duck = objects.load("duck")
     assert len(duck.faces) > 1000 and duck.extents.max() <= 0.09 + 1e-9
-    np.testing.assert_allclose(0.5 * (duck.vertices.max(0) + duck.vertices.min(0)), 0, atol=1e-9)
+    import trimesh
+
+    # The object frame is the centre of mass (the hull's, at uniform density), where every backend puts it.
+    np.testing.assert_allclose(trimesh.convex.convex_hull(duck.hull_vertices).center_mass, 0, atol=1e-9)
 
 
 def test_unknown_object_is_named(registry):

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from egbench.errors import ConfigError
-from egbench.types import ObjectAsset
+from egbench.types import ObjectAsset, collision_hull
 
 DEFAULT_DENSITY = 400.0  # kg/m³, light household objects
 MASS_RANGE = (0.03, 0.6)
@@ -31,10 +31,10 @@ def load_mesh(path: Path, scale: np.ndarray | float = 1.0) -> tuple[np.ndarray, 
 
 
 def mass_from_volume(vertices: np.ndarray, faces: np.ndarray, density: float = DEFAULT_DENSITY) -> float:
-    """Mass of the convex hull at a given density, clipped to a graspable range."""
+    """Mass of the collision hull at a given density, clipped to a graspable range."""
     from scipy.spatial import ConvexHull
 
-    volume = ConvexHull(vertices).volume
+    volume = ConvexHull(collision_hull(vertices)).volume
     return float(np.clip(volume * density, *MASS_RANGE))
 
 
@@ -58,9 +58,11 @@ def fit_extent(vertices: np.ndarray, max_extent: float | None) -> np.ndarray:
 
 
 def make_asset(name: str, vertices: np.ndarray, faces: np.ndarray, source: str, mass=None) -> ObjectAsset:
-    """Centre the mesh on its bounding box so poses refer to the object's middle."""
-    centre = 0.5 * (vertices.max(0) + vertices.min(0))
-    vertices = vertices - centre
+    """Centre the mesh on its convex hull's centre of mass (uniform density): the object frame is the body frame
+    in every backend, whichever way an engine finds a body's centre of mass."""
+    import trimesh
+
+    vertices = vertices - trimesh.convex.convex_hull(collision_hull(vertices)).center_mass
     return ObjectAsset(
         name=name,
         vertices=vertices,

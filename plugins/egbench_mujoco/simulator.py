@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.arm import Arm
 from egbench.errors import SimulatorUnavailableError
-from egbench.geometry import invert, make_transform, quat_wxyz
+from egbench.geometry import interpolate_poses, invert, make_transform, quat_wxyz
 from egbench.gripper import Gripper
 from egbench.physics import RULE, TABLE_FRICTION, pair_friction
 from egbench.types import ObjectAsset
@@ -20,6 +20,7 @@ from egbench_mujoco.gl import RENDER_FIX, choose_gl_backend
 _WORLD_GROUP = 1
 _GRIPPER_GROUP = 2
 _OBJECT_GROUP = 4
+_HIDDEN_GROUP = 3  # geom group the camera does not render: the object's collision hull
 _MOUNTED = "gripper/"  # name prefix of a gripper attached to an arm
 
 
@@ -156,10 +157,16 @@ class MujocoScene:
         self._R_cam_world, self._eye = R_cam_world, eye
 
         if asset is not None:
+            # The camera sees the mesh; contacts, mass and inertia come from the hull every backend shares.
             spec.add_mesh(name="object_mesh", uservert=asset.vertices.ravel(), userface=asset.faces.ravel())
+            spec.add_mesh(name="object_hull", uservert=asset.hull_vertices.ravel())
             body = world.add_body(name="object", pos=[0.5, 0, 0.2])
             body.add_freejoint()
-            geom = body.add_geom(name="object_geom", type=mj.mjtGeom.mjGEOM_MESH, meshname="object_mesh")
+            visual = body.add_geom(name="object_visual", type=mj.mjtGeom.mjGEOM_MESH, meshname="object_mesh")
+            visual.contype = visual.conaffinity = 0
+            visual.density = 0.0
+            geom = body.add_geom(name="object_geom", type=mj.mjtGeom.mjGEOM_MESH, meshname="object_hull")
+            geom.group = _HIDDEN_GROUP
             geom.mass = asset.mass
             # MuJoCo takes the larger of two geoms' frictions: table and object both carry the object–table value.
             object_table = pair_friction(TABLE_FRICTION, asset.friction)
@@ -174,6 +181,7 @@ class MujocoScene:
                 pair.condim = 4
                 pair.friction = [mu, mu, 0.005, 0.0001, 0.0001]
 
+        spec.compiler.discardvisual = False  # the gripper's URDF visuals went at import; keep the object's mesh
         self.model = spec.compile()
         self.data = mj.MjData(self.model)
         self._clock = 0.0
@@ -204,6 +212,7 @@ class MujocoScene:
             self._obj_qpos = m.jnt_qposadr[m.body_jntadr[self._obj_body]]
             self._obj_dof = m.jnt_dofadr[m.body_jntadr[self._obj_body]]
             self._obj_geom = m.geom("object_geom").id
+            self._obj_visual = m.geom("object_visual").id
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
@@ -261,6 +270,8 @@ class MujocoScene:
             self._mj.mj_forward(self.model, d)
             return
         T_root = T_palm_world @ self._T_root_palm
+        self._T_wrist = T_root
+        self._move_wrist(T_root)
         d.qpos[self._root_qpos : self._root_qpos + 3] = T_root[:3, 3]
         d.qpos[self._root_qpos + 3 : self._root_qpos + 7] = quat_wxyz(T_root[:3, :3])
         d.qvel[self._root_dof : self._root_dof + 6] = 0
@@ -274,17 +285,27 @@ class MujocoScene:
             self._q_arm = self._arm_joints_for(T_palm_world)
             self._command_joints(self._q_arm, actuators)
             return
-        T_root = T_palm_world @ self._T_root_palm
-        self.data.mocap_pos[self._mocap] = T_root[:3, 3]
-        self._mj.mju_mat2Quat(self.data.mocap_quat[self._mocap], T_root[:3, :3].ravel())
+        self._T_wrist_target = T_palm_world @ self._T_root_palm
         self.data.ctrl[self._drive_act] = self.gripper.joint_targets(actuators)
+
+    def _move_wrist(self, T_root_world: np.ndarray) -> None:
+        self.data.mocap_pos[self._mocap] = T_root_world[:3, 3]
+        self._mj.mju_mat2Quat(self.data.mocap_quat[self._mocap], T_root_world[:3, :3].ravel())
 
     def step(self, seconds: float) -> None:
         # Step to an absolute clock, so phases last what the protocol says whatever timestep divides them.
         self._clock = max(self._clock, self.data.time) + seconds
         n = round((self._clock - self.data.time) / self.model.opt.timestep)
-        if n > 0:
+        if n <= 0:
+            return
+        if self.arm is not None or np.allclose(self._T_wrist, self._T_wrist_target):
             self._mj.mj_step(self.model, self.data, nstep=n)
+            return
+        # The wrist moves to the commanded pose steadily over these steps, not in one jump (as in every backend).
+        for T in interpolate_poses(self._T_wrist, self._T_wrist_target, np.arange(1, n + 1) / n):
+            self._move_wrist(T)
+            self._mj.mj_step(self.model, self.data)
+        self._T_wrist = self._T_wrist_target
 
     def object_pose(self) -> np.ndarray:
         b = self._obj_body
@@ -295,6 +316,8 @@ class MujocoScene:
 
     def _ensure_renderer(self):
         if self._renderer is None:
+            self._render_option = self._mj.MjvOption()
+            self._render_option.geomgroup[_HIDDEN_GROUP] = 0
             try:
                 self._renderer = self._mj.Renderer(self.model, height=self.camera["height"], width=self.camera["width"])
             except Exception as exc:
@@ -304,14 +327,14 @@ class MujocoScene:
     def observe_points(self) -> tuple[np.ndarray, np.ndarray]:
         r = self._ensure_renderer()
         r.enable_depth_rendering()
-        r.update_scene(self.data, camera="observer")
+        r.update_scene(self.data, camera="observer", scene_option=self._render_option)
         depth = r.render().copy()
         r.disable_depth_rendering()
         r.enable_segmentation_rendering()
-        r.update_scene(self.data, camera="observer")
+        r.update_scene(self.data, camera="observer", scene_option=self._render_option)
         seg = r.render()
         r.disable_segmentation_rendering()
-        mask = (seg[..., 0] == self._obj_geom) & (seg[..., 1] == int(self._mj.mjtObj.mjOBJ_GEOM))
+        mask = (seg[..., 0] == self._obj_visual) & (seg[..., 1] == int(self._mj.mjtObj.mjOBJ_GEOM))
         v, u = np.nonzero(mask)
         z = depth[v, u]
         h, w = depth.shape

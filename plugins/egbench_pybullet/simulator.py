@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.arm import Arm
-from egbench.geometry import invert, make_transform, quat_wxyz, transform_from_wxyz
+from egbench.geometry import interpolate_poses, invert, make_transform, quat_wxyz, transform_from_wxyz
 from egbench.gripper import Gripper
 from egbench.physics import RULE, TABLE_FRICTION
 from egbench.types import ObjectAsset
@@ -203,20 +203,29 @@ class PybulletScene:
         pb, c = self._pb, self.client
         if self._object is not None:
             c.removeBody(self._object)
-        shape = c.createCollisionShape(pb.GEOM_MESH, vertices=asset.vertices.tolist())  # convex hull, as MuJoCo
+        shape = c.createCollisionShape(pb.GEOM_MESH, vertices=asset.hull_vertices.tolist())  # the shared hull
         visual = c.createVisualShape(
             pb.GEOM_MESH, vertices=asset.vertices.tolist(), indices=asset.faces.ravel().tolist()
         )
-        self._object = c.createMultiBody(asset.mass, shape, visual, basePosition=[0.5, 0, 0.2])
-        c.changeDynamics(self._object, -1, lateralFriction=asset.friction)
+        moments, axes = asset.hull_inertia  # PyBullet would take a box around the shape's bounds
+        self._object = c.createMultiBody(
+            asset.mass, shape, visual, basePosition=[0.5, 0, 0.2], baseInertialFrameOrientation=_xyzw(axes)
+        )
+        c.changeDynamics(
+            self._object,
+            -1,
+            lateralFriction=asset.friction,
+            localInertiaDiagonal=moments.tolist(),
+            collisionMargin=0.0,  # Bullet's default hull margin keeps the object ~1 mm off everything it touches
+        )
+        self._T_com_object = make_transform(axes, np.zeros(3))  # PyBullet reports the inertial frame's pose
         self._asset = asset
         self._park()
 
     def place_object(self, T_object_world: np.ndarray) -> None:
         self._park()
-        self.client.resetBasePositionAndOrientation(
-            self._object, T_object_world[:3, 3].tolist(), _xyzw(T_object_world[:3, :3])
-        )
+        T_com = T_object_world @ self._T_com_object
+        self.client.resetBasePositionAndOrientation(self._object, T_com[:3, 3].tolist(), _xyzw(T_com[:3, :3]))
         self.client.resetBaseVelocity(self._object, [0, 0, 0], [0, 0, 0])
 
     def _place_hand(self, T_root_world: np.ndarray, actuators: np.ndarray) -> None:
@@ -232,6 +241,9 @@ class PybulletScene:
         T_root = T_palm_world @ self._T_root_palm
         if self.arm is not None:
             self._set_arm(self.arm.follow(T_root, self._q_arm))
+        else:
+            self._T_wrist = T_root @ self._T_com_root
+            self._move_wrist(self._T_wrist)
         self._place_hand(T_root, actuators)
         self.command(T_palm_world, actuators)
 
@@ -240,14 +252,16 @@ class PybulletScene:
         if self.arm is not None:
             self._command_arm(self.arm.follow(T_root, self._q_arm))
         else:
-            T_com = T_root @ self._T_com_root
-            self.client.changeConstraint(
-                self._wrist,
-                jointChildPivot=T_com[:3, 3].tolist(),
-                jointChildFrameOrientation=_xyzw(T_com[:3, :3]),
-                maxForce=self.config.wrist_force,
-            )
+            self._T_wrist_target = T_root @ self._T_com_root
         self._command_hand(actuators)
+
+    def _move_wrist(self, T_com_world: np.ndarray) -> None:
+        self.client.changeConstraint(
+            self._wrist,
+            jointChildPivot=T_com_world[:3, 3].tolist(),
+            jointChildFrameOrientation=_xyzw(T_com_world[:3, :3]),
+            maxForce=self.config.wrist_force,
+        )
 
     def _command_hand(self, actuators: np.ndarray) -> None:
         self.client.setJointMotorControlArray(
@@ -260,14 +274,22 @@ class PybulletScene:
 
     def step(self, seconds: float) -> None:
         self._clock = max(self._clock, self.time) + seconds
-        n = round((self._clock - self.time) / self.config.timestep)
-        for _ in range(max(0, n)):
+        n = max(0, round((self._clock - self.time) / self.config.timestep))
+        # The wrist constraint moves towards the commanded pose over the steps, not in one jump then standing
+        # still (the object would slip out of a hand that moves in jerks).
+        path = None
+        if self.arm is None and n:
+            path = interpolate_poses(self._T_wrist, self._T_wrist_target, np.arange(1, n + 1) / n)
+            self._T_wrist = self._T_wrist_target
+        for i in range(n):
+            if path is not None:
+                self._move_wrist(path[i])
             self.client.stepSimulation()
-        self._steps += max(0, n)
+        self._steps += n
 
     def object_pose(self) -> np.ndarray:
         position, xyzw = self.client.getBasePositionAndOrientation(self._object)
-        return _matrix(position, xyzw)
+        return _matrix(position, xyzw) @ invert(self._T_com_object)
 
     def object_speed(self) -> float:
         return float(np.linalg.norm(self.client.getBaseVelocity(self._object)[0]))

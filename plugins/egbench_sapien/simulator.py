@@ -17,7 +17,7 @@ from scipy.spatial import ConvexHull
 
 from egbench.arm import Arm
 from egbench.errors import SimulatorUnavailableError
-from egbench.geometry import invert, make_transform, quat_wxyz, transform_from_wxyz
+from egbench.geometry import interpolate_poses, invert, make_transform, quat_wxyz, transform_from_wxyz
 from egbench.gripper import Gripper
 from egbench.physics import RULE, TABLE_FRICTION, pair_friction
 from egbench.types import ObjectAsset
@@ -28,6 +28,7 @@ RENDER_FIX = (
 )
 # Collision groups as in the MuJoCo backend: gripper shapes touch object and table, never each other.
 _WORLD_BIT, _GRIPPER_BIT = 1, 2
+_COOKING_SCALE = 10.0
 
 
 class SapienConfig(BaseModel):
@@ -234,8 +235,12 @@ class SapienScene:
         self._build_world()
         entity = sapien.Entity()
         body = sapien.physx.PhysxRigidDynamicComponent()
-        shape = sapien.physx.PhysxCollisionShapeConvexMesh(  # convex hull, as the other backends
-            asset.vertices.astype(np.float32), np.ones(3, np.float32), self._object_material
+        # The shared hull, cooked at 10× and scaled back: PhysX's cooking tolerances are absolute, and at an
+        # object's size it would merge faces the other backends keep.
+        shape = sapien.physx.PhysxCollisionShapeConvexMesh(
+            (asset.hull_vertices * _COOKING_SCALE).astype(np.float32),
+            np.full(3, 1 / _COOKING_SCALE, np.float32),
+            self._object_material,
         )
         self._set_frictions(asset.friction)
         shape.set_collision_groups([_WORLD_BIT, _WORLD_BIT | _GRIPPER_BIT, 0, 0])
@@ -278,6 +283,7 @@ class SapienScene:
         T_root = T_palm_world @ self._T_root_palm
         if self.arm is None:
             self._anchor.entity.set_pose(_pose(T_root))
+            self._T_anchor = T_root
         else:
             self._set_arm(self.arm.follow(T_root, self._q_arm))
         self._place_hand(T_root, actuators)
@@ -286,7 +292,7 @@ class SapienScene:
     def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
         T_root = T_palm_world @ self._T_root_palm
         if self.arm is None:
-            self._anchor.kinematic_target = _pose(T_root)
+            self._T_anchor_target = T_root
         else:
             self._command_arm(self.arm.follow(T_root, self._q_arm))
         self._command_hand(actuators)
@@ -297,10 +303,18 @@ class SapienScene:
 
     def step(self, seconds: float) -> None:
         self._clock = max(self._clock, self.time) + seconds
-        n = round((self._clock - self.time) / self.config.timestep)
-        for _ in range(max(0, n)):
+        n = max(0, round((self._clock - self.time) / self.config.timestep))
+        # A kinematic target holds for one physics step: spread the move to the commanded wrist pose over the
+        # steps, or the hand would jump in one step and stand still in the others, and the object would slip.
+        path = None
+        if self.arm is None and n:
+            path = interpolate_poses(self._T_anchor, self._T_anchor_target, np.arange(1, n + 1) / n)
+            self._T_anchor = self._T_anchor_target
+        for i in range(n):
+            if path is not None:
+                self._anchor.kinematic_target = _pose(path[i])
             self.scene.step()
-        self._steps += max(0, n)
+        self._steps += n
 
     def object_pose(self) -> np.ndarray:
         return _matrix(self._object.pose)
