@@ -76,6 +76,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=20, help="quickstart trials per gripper")
     parser.add_argument("--gripper", action="append", help="quickstart gripper (repeatable; default: all)")
+    parser.add_argument("--match", default="", help="only trials whose id contains this")
     args = parser.parse_args()
 
     registry = Registry.default()
@@ -88,7 +89,7 @@ def main() -> None:
     failures = {sim: collections.Counter() for sim in simulators}
     for gripper_name in grippers:
         trials = sorted((s for s in specs if s.simulator == "mujoco" and s.gripper == gripper_name), key=str)
-        for spec in trials[: args.trials]:
+        for spec in [s for s in trials if args.match in s.trial_id][: args.trials]:
             settings = ProtocolSettings.model_validate(spec.protocol)
             gripper = worker.gripper(spec)
             asset = worker.asset(spec)
@@ -113,6 +114,7 @@ def main() -> None:
             if not plan.reachable:
                 continue
             T_mujoco = poses["mujoco"]
+            reasons = {}
             for sim, scene in scenes.items():
                 settled(scene, asset, spec, settings)
                 T_b_from_a = scene.object_pose() @ invert(T_mujoco)
@@ -120,10 +122,8 @@ def main() -> None:
                 failure = judge(outcome, gripper, settings)
                 outcomes[spec.trial_id][sim] = failure is None
                 failures[sim][failure or "success"] += 1
-            print(
-                f"{spec.trial_id}: "
-                + " ".join(f"{s}={'ok' if outcomes[spec.trial_id][s] else '-'}" for s in simulators)
-            )
+                reasons[sim] = failure or "ok"
+            print(f"{spec.trial_id}: " + " ".join(f"{s}={reasons[s]}" for s in simulators), flush=True)
     worker.close()
 
     print("\nrest pose after settling, against MuJoCo's (same seed, same drop):")

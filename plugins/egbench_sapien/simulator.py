@@ -29,6 +29,8 @@ RENDER_FIX = (
 # Collision groups as in the MuJoCo backend: gripper shapes touch object and table, never each other.
 _WORLD_BIT, _GRIPPER_BIT = 1, 2
 _COOKING_SCALE = 10.0
+# m/s: PhysX pushes penetrating bodies apart at any speed by default; a hand squeezing a round object shot it out
+_MAX_DEPENETRATION = 0.5
 
 
 class SapienConfig(BaseModel):
@@ -164,6 +166,7 @@ class SapienScene:
         and the object, never each other."""
         for link in links:
             link.disable_gravity = True
+            link.max_depenetration_velocity = _MAX_DEPENETRATION
             for shape in link.collision_shapes:
                 shape.set_physical_material(self._gripper_material)
                 shape.set_collision_groups([_GRIPPER_BIT, _WORLD_BIT, 0, 0])
@@ -246,6 +249,7 @@ class SapienScene:
         shape.set_collision_groups([_WORLD_BIT, _WORLD_BIT | _GRIPPER_BIT, 0, 0])
         shape.set_density(asset.mass / ConvexHull(asset.hull_vertices).volume)  # mass and inertia consistent
         body.attach(shape)
+        body.max_depenetration_velocity = _MAX_DEPENETRATION
         entity.add_component(body)
         visual = sapien.render.RenderBodyComponent()
         visual.attach(
