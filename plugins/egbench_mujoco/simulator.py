@@ -9,9 +9,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.arm import Arm
 from egbench.errors import SimulatorUnavailableError
-from egbench.geometry import interpolate_poses, invert, make_transform, quat_wxyz
+from egbench.geometry import invert, make_transform, quat_wxyz
 from egbench.gripper import Gripper
 from egbench.physics import RULE, TABLE_FRICTION, pair_friction
+from egbench.stepping import T_PARK_PALM_WORLD, PhysicsClock, WristPath
 from egbench.types import ObjectAsset
 from egbench_mujoco.gl import RENDER_FIX, choose_gl_backend
 
@@ -59,6 +60,7 @@ class MujocoScene:
         self._renderer = None
         self._asset: ObjectAsset | None = None
         self._T_root_palm = invert(gripper.T_palm_root)
+        self._wrist = WristPath(T_PARK_PALM_WORLD @ self._T_root_palm)  # of the root link, when floating
         self._build(None)
 
     # --- model -------------------------------------------------------------------------------------------
@@ -184,7 +186,7 @@ class MujocoScene:
         spec.compiler.discardvisual = False  # the gripper's URDF visuals went at import; keep the object's mesh
         self.model = spec.compile()
         self.data = mj.MjData(self.model)
-        self._clock = 0.0
+        self._clock = PhysicsClock(self.model.opt.timestep)
         m, p = self.model, self._prefix
         if self.arm is None:
             self._root_qpos = m.jnt_qposadr[m.body_jntadr[m.body(g.root_link).id]]
@@ -221,8 +223,7 @@ class MujocoScene:
     def _park(self) -> None:
         """Out of the camera's way: the floating gripper high above the table, the arm at home; hand open."""
         if self.arm is None:
-            T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
-            self.set_gripper(T_park, self.gripper.open_actuators)
+            self.set_gripper(T_PARK_PALM_WORLD, self.gripper.open_actuators)
         else:
             self._q_arm = self.arm.home.copy()
             self._set_joints(self._q_arm, self.gripper.open_actuators)
@@ -236,7 +237,7 @@ class MujocoScene:
             self._build(asset)
         else:
             self._mj.mj_resetData(self.model, self.data)
-            self._clock = 0.0
+            self._clock.reset()
             self._park()
 
     def place_object(self, T_object_world: np.ndarray) -> None:
@@ -270,7 +271,7 @@ class MujocoScene:
             self._mj.mj_forward(self.model, d)
             return
         T_root = T_palm_world @ self._T_root_palm
-        self._T_wrist = T_root
+        self._wrist.teleport(T_root)
         self._move_wrist(T_root)
         d.qpos[self._root_qpos : self._root_qpos + 3] = T_root[:3, 3]
         d.qpos[self._root_qpos + 3 : self._root_qpos + 7] = quat_wxyz(T_root[:3, :3])
@@ -285,7 +286,7 @@ class MujocoScene:
             self._q_arm = self._arm_joints_for(T_palm_world)
             self._command_joints(self._q_arm, actuators)
             return
-        self._T_wrist_target = T_palm_world @ self._T_root_palm
+        self._wrist.command(T_palm_world @ self._T_root_palm)
         self.data.ctrl[self._drive_act] = self.gripper.joint_targets(actuators)
 
     def _move_wrist(self, T_root_world: np.ndarray) -> None:
@@ -293,19 +294,15 @@ class MujocoScene:
         self._mj.mju_mat2Quat(self.data.mocap_quat[self._mocap], T_root_world[:3, :3].ravel())
 
     def step(self, seconds: float) -> None:
-        # Step to an absolute clock, so phases last what the protocol says whatever timestep divides them.
-        self._clock = max(self._clock, self.data.time) + seconds
-        n = round((self._clock - self.data.time) / self.model.opt.timestep)
-        if n <= 0:
+        n = self._clock.advance(seconds)
+        path = None if self.arm is not None else self._wrist.poses(n)
+        if path is None:
+            if n:
+                self._mj.mj_step(self.model, self.data, nstep=n)
             return
-        if self.arm is not None or np.allclose(self._T_wrist, self._T_wrist_target):
-            self._mj.mj_step(self.model, self.data, nstep=n)
-            return
-        # The wrist moves to the commanded pose steadily over these steps, not in one jump (as in every backend).
-        for T in interpolate_poses(self._T_wrist, self._T_wrist_target, np.arange(1, n + 1) / n):
+        for T in path:
             self._move_wrist(T)
             self._mj.mj_step(self.model, self.data)
-        self._T_wrist = self._T_wrist_target
 
     def object_pose(self) -> np.ndarray:
         b = self._obj_body
@@ -379,11 +376,11 @@ class MujocoScene:
 
     @property
     def time(self) -> float:
-        return float(self.data.time)
+        return self._clock.time
 
     @property
     def steps(self) -> int:
-        return round(self.data.time / self.model.opt.timestep)
+        return self._clock.steps
 
     def info(self) -> dict[str, Any]:
         return {

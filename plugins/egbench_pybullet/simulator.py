@@ -14,9 +14,10 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.arm import Arm
-from egbench.geometry import interpolate_poses, invert, make_transform, quat_wxyz, transform_from_wxyz
+from egbench.geometry import invert, make_transform, quat_wxyz, transform_from_wxyz
 from egbench.gripper import Gripper
 from egbench.physics import RULE, TABLE_FRICTION
+from egbench.stepping import T_PARK_PALM_WORLD, PhysicsClock, WristPath
 from egbench.types import ObjectAsset
 
 
@@ -59,8 +60,8 @@ class PybulletScene:
         self._q_arm = None if arm is None else arm.home.copy()
         self._asset: ObjectAsset | None = None
         self._object = None
-        self._steps = 0
-        self._clock = 0.0
+        self._clock = PhysicsClock(config.timestep)
+        self._wrist_path = WristPath(np.eye(4))  # of the base's centre of mass, when floating
         self._build_world()
 
     # --- world --------------------------------------------------------------------------------------------
@@ -192,8 +193,7 @@ class PybulletScene:
     def _park(self) -> None:
         """Out of the camera's way: the floating gripper high above the table, the arm at home; hand open."""
         if self.arm is None:
-            T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
-            self.set_gripper(T_park, self.gripper.open_actuators)
+            self.set_gripper(T_PARK_PALM_WORLD, self.gripper.open_actuators)
         else:
             self._set_arm(self.arm.home.copy())
             self._place_hand(self.arm.root_world(self.arm.home)[0], self.gripper.open_actuators)
@@ -242,8 +242,8 @@ class PybulletScene:
         if self.arm is not None:
             self._set_arm(self.arm.follow(T_root, self._q_arm))
         else:
-            self._T_wrist = T_root @ self._T_com_root
-            self._move_wrist(self._T_wrist)
+            self._wrist_path.teleport(T_root @ self._T_com_root)
+            self._move_wrist(T_root @ self._T_com_root)
         self._place_hand(T_root, actuators)
         self.command(T_palm_world, actuators)
 
@@ -252,7 +252,7 @@ class PybulletScene:
         if self.arm is not None:
             self._command_arm(self.arm.follow(T_root, self._q_arm))
         else:
-            self._T_wrist_target = T_root @ self._T_com_root
+            self._wrist_path.command(T_root @ self._T_com_root)
         self._command_hand(actuators)
 
     def _move_wrist(self, T_com_world: np.ndarray) -> None:
@@ -273,19 +273,12 @@ class PybulletScene:
         )
 
     def step(self, seconds: float) -> None:
-        self._clock = max(self._clock, self.time) + seconds
-        n = max(0, round((self._clock - self.time) / self.config.timestep))
-        # The wrist constraint moves towards the commanded pose over the steps, not in one jump then standing
-        # still (the object would slip out of a hand that moves in jerks).
-        path = None
-        if self.arm is None and n:
-            path = interpolate_poses(self._T_wrist, self._T_wrist_target, np.arange(1, n + 1) / n)
-            self._T_wrist = self._T_wrist_target
+        n = self._clock.advance(seconds)
+        path = None if self.arm is not None else self._wrist_path.poses(n)
         for i in range(n):
             if path is not None:
                 self._move_wrist(path[i])
             self.client.stepSimulation()
-        self._steps += n
 
     def object_pose(self) -> np.ndarray:
         position, xyzw = self.client.getBasePositionAndOrientation(self._object)
@@ -347,11 +340,11 @@ class PybulletScene:
 
     @property
     def time(self) -> float:
-        return self._steps * self.config.timestep
+        return self._clock.time
 
     @property
     def steps(self) -> int:
-        return self._steps
+        return self._clock.steps
 
     def info(self) -> dict[str, Any]:
         return {

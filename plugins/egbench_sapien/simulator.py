@@ -17,9 +17,10 @@ from scipy.spatial import ConvexHull
 
 from egbench.arm import Arm
 from egbench.errors import SimulatorUnavailableError
-from egbench.geometry import interpolate_poses, invert, make_transform, quat_wxyz, transform_from_wxyz
+from egbench.geometry import invert, make_transform, quat_wxyz, transform_from_wxyz
 from egbench.gripper import Gripper
 from egbench.physics import RULE, TABLE_FRICTION, pair_friction
+from egbench.stepping import T_PARK_PALM_WORLD, PhysicsClock, WristPath
 from egbench.types import ObjectAsset
 
 RENDER_FIX = (
@@ -70,8 +71,8 @@ class SapienScene:
         self._q_arm = None if arm is None else arm.home.copy()
         self._asset: ObjectAsset | None = None
         self._object = None
-        self._steps = 0
-        self._clock = 0.0
+        self._clock = PhysicsClock(config.timestep)
+        self._wrist_path = WristPath(np.eye(4))  # of the root link, when floating
         sapien.physx.set_scene_config(
             enable_tgs=True,
             enable_friction_every_iteration=True,
@@ -226,8 +227,7 @@ class SapienScene:
     def _park(self) -> None:
         """Out of the camera's way: the floating gripper high above the table, the arm at home; hand open."""
         if self.arm is None:
-            T_park = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
-            self.set_gripper(T_park, self.gripper.open_actuators)
+            self.set_gripper(T_PARK_PALM_WORLD, self.gripper.open_actuators)
         else:
             self._set_arm(self.arm.home.copy())
             self._place_hand(self.arm.root_world(self.arm.home)[0], self.gripper.open_actuators)
@@ -287,7 +287,7 @@ class SapienScene:
         T_root = T_palm_world @ self._T_root_palm
         if self.arm is None:
             self._anchor.entity.set_pose(_pose(T_root))
-            self._T_anchor = T_root
+            self._wrist_path.teleport(T_root)
         else:
             self._set_arm(self.arm.follow(T_root, self._q_arm))
         self._place_hand(T_root, actuators)
@@ -296,7 +296,7 @@ class SapienScene:
     def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
         T_root = T_palm_world @ self._T_root_palm
         if self.arm is None:
-            self._T_anchor_target = T_root
+            self._wrist_path.command(T_root)
         else:
             self._command_arm(self.arm.follow(T_root, self._q_arm))
         self._command_hand(actuators)
@@ -306,19 +306,12 @@ class SapienScene:
             joint.set_drive_target(float(q))
 
     def step(self, seconds: float) -> None:
-        self._clock = max(self._clock, self.time) + seconds
-        n = max(0, round((self._clock - self.time) / self.config.timestep))
-        # A kinematic target holds for one physics step: spread the move to the commanded wrist pose over the
-        # steps, or the hand would jump in one step and stand still in the others, and the object would slip.
-        path = None
-        if self.arm is None and n:
-            path = interpolate_poses(self._T_anchor, self._T_anchor_target, np.arange(1, n + 1) / n)
-            self._T_anchor = self._T_anchor_target
+        n = self._clock.advance(seconds)
+        path = None if self.arm is not None else self._wrist_path.poses(n)
         for i in range(n):
-            if path is not None:
+            if path is not None:  # a kinematic target holds for one physics step
                 self._anchor.kinematic_target = _pose(path[i])
             self.scene.step()
-        self._steps += n
 
     def object_pose(self) -> np.ndarray:
         return _matrix(self._object.pose)
@@ -374,11 +367,11 @@ class SapienScene:
 
     @property
     def time(self) -> float:
-        return self._steps * self.config.timestep
+        return self._clock.time
 
     @property
     def steps(self) -> int:
-        return self._steps
+        return self._clock.steps
 
     def info(self) -> dict[str, Any]:
         return {
