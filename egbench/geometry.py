@@ -53,17 +53,24 @@ def axis_angle_matrices(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
 
 
 def kabsch(source: np.ndarray, target: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
-    """Proper rigid transform T (no reflection) minimising Σ wᵢ‖T·sᵢ − tᵢ‖²."""
-    w = np.ones(len(source)) if weights is None else np.asarray(weights, float)
-    w = w / w.sum()
-    mu_s = w @ source
-    mu_t = w @ target
-    H = (source - mu_s).T @ ((target - mu_t) * w[:, None])
+    """Proper rigid transform T (no reflection) minimising Σ wᵢ‖T·sᵢ − tᵢ‖²; batched over leading axes:
+    (..., M, 3) → (..., 4, 4)."""
+    source, target = np.asarray(source, float), np.asarray(target, float)
+    w = np.ones(source.shape[-2]) if weights is None else np.asarray(weights, float)
+    w = w / w.sum(axis=-1, keepdims=True)
+    mu_s = np.einsum("...m,...mi->...i", w, source)
+    mu_t = np.einsum("...m,...mi->...i", w, target)
+    H = np.einsum("...mi,...m,...mj->...ij", source - mu_s[..., None, :], w, target - mu_t[..., None, :])
     U, _, Vt = np.linalg.svd(H)
-    d = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
-    D = np.diag([1.0, 1.0, d])
-    R = Vt.T @ D @ U.T
-    return make_transform(R, mu_t - R @ mu_s)
+    V, Ut = np.swapaxes(Vt, -1, -2), np.swapaxes(U, -1, -2)
+    d = np.sign(np.linalg.det(V @ Ut))
+    D = np.broadcast_to(np.eye(3), H.shape).copy()
+    D[..., 2, 2] = np.where(d == 0, 1.0, d)
+    R = V @ D @ Ut
+    T = np.broadcast_to(np.eye(4), (*H.shape[:-2], 4, 4)).copy()
+    T[..., :3, :3] = R
+    T[..., :3, 3] = mu_t - np.einsum("...ij,...j->...i", R, mu_s)
+    return T
 
 
 def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -242,6 +242,25 @@ def plan_grasp(
     return contact_set, plan, False
 
 
+def settle_and_observe(
+    scene: Scene, asset: ObjectAsset, settings: ProtocolSettings, seed: int, timings: dict[str, float] | None = None
+) -> tuple[ObjectCloud, np.ndarray]:
+    """A trial's view for a seed: the seeded drop pose, settling, the observed cloud and the settled object pose.
+
+    Datasets render their views through this too, so a stored view and a trial with the same seed see the same cloud.
+    """
+    timings = {} if timings is None else timings
+    scene_rng = np.random.default_rng(seed)
+    with _timed(timings, "settle"):
+        scene.load_object(asset)
+        scene.place_object(random_object_pose(asset, settings, scene_rng))
+        settle(scene, settings)
+    with _timed(timings, "observe"):
+        cloud = observe(scene, settings, scene_rng)
+        T_object_world = scene.object_pose()
+    return cloud, T_object_world
+
+
 def run_trial(
     spec: TrialSpec,
     scene: Scene,
@@ -255,18 +274,11 @@ def run_trial(
 ) -> dict[str, Any]:
     """Run one trial; returns the judged result fields plus what the recorder needs."""
     timings: dict[str, float] = {}
-    scene_rng = np.random.default_rng(spec.seed)
     plugin_rng = np.random.default_rng(derive_seed(spec.seed, spec.gripper, spec.generator, spec.ik_solver))
     trace = Trace(scene, asset, settings.record_dt if record else None)
     out: dict[str, Any] = {"timings_s": timings, "trace": trace, "sets": [], "cloud": None, "plan": None}
 
-    with _timed(timings, "settle"):
-        scene.load_object(asset)
-        scene.place_object(random_object_pose(asset, settings, scene_rng))
-        settle(scene, settings)
-    with _timed(timings, "observe"):
-        cloud = observe(scene, settings, scene_rng)
-        T_object_world = scene.object_pose()
+    cloud, T_object_world = settle_and_observe(scene, asset, settings, spec.seed, timings)
     out["cloud"] = cloud
     if len(cloud.points) == 0:
         return {**out, "failure": FailureReason.GENERATOR_EMPTY, "detail": "object not visible to the camera"}

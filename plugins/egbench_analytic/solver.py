@@ -11,7 +11,6 @@ The plan reports the per-finger residual; past ``tolerance`` it is marked unreac
 
 from __future__ import annotations
 
-import itertools
 import time
 
 import numpy as np
@@ -19,8 +18,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from egbench.geometry import apply, kabsch, make_transform
+from egbench.geometry import apply, make_transform
 from egbench.gripper import Gripper
+from egbench.reach import align_to_workspace, contact_plane_normal, hand_clearance_penalty
 from egbench.types import ContactSet, GraspPlan, ObjectCloud
 from egbench.workspace import workspace_index
 
@@ -42,23 +42,6 @@ class AnalyticConfig(BaseModel):
     )
 
 
-def contact_plane_normal(points: np.ndarray, object_centre: np.ndarray) -> np.ndarray:
-    """Unit normal of the contacts' plane, pointing away from the object (and up when that is ambiguous)."""
-    centred = points - points.mean(axis=0)
-    if len(points) >= 3:
-        n = np.linalg.svd(centred)[2][-1]
-    else:
-        axis = centred[0] / np.linalg.norm(centred[0])
-        up = np.array([0.0, 0.0, 1.0])
-        n = up - axis * (axis @ up)
-        if np.linalg.norm(n) < 1e-6:
-            n = np.cross(axis, [1.0, 0.0, 0.0])
-    n = n / np.linalg.norm(n)
-    outward = points.mean(axis=0) - object_centre
-    score = n[2] + 0.5 * (n @ outward) / (np.linalg.norm(outward) + 1e-9)
-    return n if score >= 0 else -n
-
-
 class AnalyticIKSolver:
     Config = AnalyticConfig
 
@@ -69,24 +52,20 @@ class AnalyticIKSolver:
         start = time.perf_counter()
         cfg = self.config
         index = workspace_index(gripper, cfg.workspace_rows)
-        tips, pads, actuators = index.tips_palm, index.pads_palm, index.actuators
+        actuators = index.actuators
         n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
         approach_palm = gripper.approach_palm
 
-        aligned = []
-        for perm in itertools.permutations(range(gripper.n_fingers)):
-            order = list(perm)
-            target, outward = contacts.points[order], contacts.normals[order]
-            _, rows = index.tree.query(index.signature(target), k=min(cfg.neighbours, len(tips)))
-            for row in np.atleast_1d(rows):
-                height = float(approach_palm @ tips[row].mean(axis=0))
-                source = np.vstack([tips[row], np.zeros(3)])
-                goal = np.vstack([target, target.mean(axis=0) + n_world * height])
-                T = kabsch(source, goal, np.r_[np.ones(len(target)), 0.5])
-                fit = np.linalg.norm(apply(T, tips[row]) - target, axis=1).max()
-                misfit = np.linalg.norm(pads[row] @ T[:3, :3].T + outward, axis=1).mean()
-                score = fit + cfg.normal_weight * misfit + self._penalty(gripper, T, cloud, actuators[row])
-                aligned.append((float(score), order, row, T))
+        candidates = align_to_workspace(gripper, index, contacts.points, contacts.normals, n_world, cfg.neighbours)
+        aligned = [
+            (
+                c.fit + cfg.normal_weight * c.misfit + self._penalty(gripper, c.T_palm_world, cloud, actuators[c.row]),
+                c.order,
+                c.row,
+                c.T_palm_world,
+            )
+            for c in candidates
+        ]
         aligned.sort(key=lambda c: c[0])
 
         best = None
@@ -155,9 +134,6 @@ class AnalyticIKSolver:
         """Positive when the palm would sit in the object, the hand (as planned and as opened for the approach)
         would reach into the table, or the approach comes from below."""
         cfg = self.config
-        R, t = T_palm_world[:3, :3], T_palm_world[:3, 3]
-        approach = R @ gripper.approach_palm
-        in_object = bool(np.any((cloud.points - t) @ approach < cfg.palm_clearance))
-        corners = gripper.box_corners_palm(np.stack([actuators, gripper.pregrasp_actuators(actuators)]))
-        lowest = float((corners @ R[2]).min() + t[2])
-        return float(in_object) + float(lowest < cfg.table_clearance) + float(approach[2] > 0.2)
+        return hand_clearance_penalty(
+            gripper, T_palm_world, cloud.points, actuators, cfg.palm_clearance, cfg.table_clearance
+        )

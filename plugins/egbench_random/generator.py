@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from egbench.candidates import candidate_tuples
 from egbench.gripper import Gripper
 from egbench.metrics import cloud_frame, gqs
 from egbench.types import ContactSet, ObjectCloud
-from egbench.workspace import workspace_index
 
 
 class RandomConfig(BaseModel):
@@ -30,17 +30,9 @@ class RandomContactGenerator:
 
     def propose(self, cloud: ObjectCloud, gripper: Gripper, rng: np.random.Generator) -> list[ContactSet]:
         cfg = self.config
-        n = gripper.n_fingers
-        idx = rng.integers(len(cloud.points), size=(cfg.candidates, n))
-        p = cloud.points[idx]
-        pairwise = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
-        off_diagonal = ~np.eye(n, dtype=bool)
-        keep = (pairwise[:, off_diagonal] >= cfg.min_separation).all(axis=1)
-        if cfg.span_filter:
-            keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
-        idx = idx[keep]
-        if cfg.signature_tolerance is not None and len(idx):
-            idx = idx[workspace_index(gripper).signature_distance(cloud.points[idx]) <= cfg.signature_tolerance]
+        idx = candidate_tuples(
+            cloud.points, gripper, rng, cfg.candidates, cfg.min_separation, cfg.span_filter, cfg.signature_tolerance
+        )
         if len(idx) == 0:
             return []
         centre, scale = cloud_frame(cloud.points)
@@ -49,10 +41,3 @@ class RandomContactGenerator:
         return [
             ContactSet(points=cloud.points[idx[i]], normals=cloud.normals[idx[i]], score=float(scores[i])) for i in best
         ]
-
-
-def gripper_span(gripper: Gripper) -> float:
-    """Largest distance between two fingertips anywhere in the workspace."""
-    tips = workspace_index(gripper).tips_palm
-    d = np.linalg.norm(tips[:, :, None] - tips[:, None, :], axis=-1)
-    return float(d.max())

@@ -1,0 +1,42 @@
+"""Random contact N-tuples on an observed cloud that a gripper could span (shared by contact generators and the
+dataset generator, so both draw candidates the same way)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from egbench.gripper import Gripper
+from egbench.workspace import workspace_index
+
+
+def candidate_tuples(
+    points: np.ndarray,
+    gripper: Gripper,
+    rng: np.random.Generator,
+    count: int,
+    min_separation: float,
+    span_filter: bool = True,
+    signature_tolerance: float | None = None,
+) -> np.ndarray:
+    """Indices (K, N) of up to ``count`` random N-tuples of ``points``, N the gripper's fingers: contacts at least
+    ``min_separation`` apart, no wider than the fingertip workspace, and (with ``signature_tolerance``) whose
+    pairwise distances match a workspace row that closely."""
+    n = gripper.n_fingers
+    idx = rng.integers(len(points), size=(count, n))
+    p = points[idx]
+    pairwise = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
+    off_diagonal = ~np.eye(n, dtype=bool)
+    keep = (pairwise[:, off_diagonal] >= min_separation).all(axis=1)
+    if span_filter:
+        keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
+    idx = idx[keep]
+    if signature_tolerance is not None and len(idx):
+        idx = idx[workspace_index(gripper).signature_distance(points[idx]) <= signature_tolerance]
+    return idx
+
+
+def gripper_span(gripper: Gripper) -> float:
+    """Largest distance between two fingertips anywhere in the workspace."""
+    tips = workspace_index(gripper).tips_palm
+    d = np.linalg.norm(tips[:, :, None] - tips[:, None, :], axis=-1)
+    return float(d.max())

@@ -1,0 +1,98 @@
+"""Can a hand reach a contact set? Workspace rows matched by pairwise-distance signature, aligned rigidly (Kabsch)
+with the palm facing the contact plane, and the hand's clearance of the object and the table.
+
+Shared by the analytic IK solver (which refines the best alignments) and the dataset generator (which labels sets
+by the alignment alone)."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+
+import numpy as np
+
+from egbench.geometry import kabsch
+from egbench.gripper import Gripper
+from egbench.workspace import WorkspaceIndex
+
+PALM_WEIGHT = 0.5  # Kabsch weight of the palm's virtual point against each fingertip's 1
+
+
+@dataclasses.dataclass(frozen=True)
+class Alignment:
+    """One workspace row moved rigidly onto a contact set."""
+
+    order: list[int]  # finger i goes to contact order[i]
+    row: int  # workspace row
+    T_palm_world: np.ndarray  # (4, 4)
+    fit: float  # largest distance between an aligned fingertip and its contact (m)
+    misfit: float  # mean ‖pad normal + surface outward normal‖: 0 when every pad pushes straight in
+
+
+def contact_plane_normal(points: np.ndarray, object_centre: np.ndarray) -> np.ndarray:
+    """Unit normal of the contacts' plane, pointing away from the object (and up when that is ambiguous)."""
+    centred = points - points.mean(axis=0)
+    if len(points) >= 3:
+        n = np.linalg.svd(centred)[2][-1]
+    else:
+        axis = centred[0] / np.linalg.norm(centred[0])
+        up = np.array([0.0, 0.0, 1.0])
+        n = up - axis * (axis @ up)
+        if np.linalg.norm(n) < 1e-6:
+            n = np.cross(axis, [1.0, 0.0, 0.0])
+    n = n / np.linalg.norm(n)
+    outward = points.mean(axis=0) - object_centre
+    score = n[2] + 0.5 * (n @ outward) / (np.linalg.norm(outward) + 1e-9)
+    return n if score >= 0 else -n
+
+
+def align_to_workspace(
+    gripper: Gripper,
+    index: WorkspaceIndex,
+    points: np.ndarray,
+    outward_normals: np.ndarray,
+    n_world: np.ndarray,
+    neighbours: int,
+) -> list[Alignment]:
+    """For every assignment of contacts to fingers, the ``neighbours`` rows nearest in signature, each aligned by
+    Kabsch with a virtual palm point on the contact-plane normal (which also fixes the free rotation of two-finger
+    sets)."""
+    tips, pads = index.tips_palm, index.pads_palm
+    n = gripper.n_fingers
+    weights = np.r_[np.ones(n), PALM_WEIGHT]
+    out = []
+    for perm in itertools.permutations(range(n)):
+        order = list(perm)
+        target, outward = points[order], outward_normals[order]
+        _, rows = index.tree.query(index.signature(target), k=min(neighbours, len(tips)))
+        rows = np.atleast_1d(rows)
+        heights = tips[rows].mean(axis=1) @ gripper.approach_palm
+        source = np.concatenate([tips[rows], np.zeros((len(rows), 1, 3))], axis=1)
+        palm_goal = target.mean(axis=0) + heights[:, None] * n_world
+        goal = np.concatenate([np.broadcast_to(target, (len(rows), n, 3)), palm_goal[:, None]], axis=1)
+        T = kabsch(source, goal, weights)
+        R = T[:, :3, :3]
+        aligned = np.einsum("kij,knj->kni", R, tips[rows]) + T[:, None, :3, 3]
+        fit = np.linalg.norm(aligned - target, axis=-1).max(axis=1)
+        misfit = np.linalg.norm(np.einsum("kij,knj->kni", R, pads[rows]) + outward, axis=-1).mean(axis=1)
+        out += [Alignment(order, int(r), T[k], float(fit[k]), float(misfit[k])) for k, r in enumerate(rows)]
+    return out
+
+
+def hand_clearance_penalty(
+    gripper: Gripper,
+    T_palm_world: np.ndarray,
+    object_points: np.ndarray,
+    actuators: np.ndarray,
+    palm_clearance: float,
+    table_clearance: float,
+) -> float:
+    """0 when the hand is clear; else one per violation: the palm would sit in the object (an object point less than
+    ``palm_clearance`` in front of it), the hand's box (as planned and as opened for the approach) would reach below
+    ``table_clearance``, or the approach comes from below."""
+    R, t = T_palm_world[:3, :3], T_palm_world[:3, 3]
+    approach = R @ gripper.approach_palm
+    in_object = bool(np.any((object_points - t) @ approach < palm_clearance))
+    corners = gripper.box_corners_palm(np.stack([actuators, gripper.pregrasp_actuators(actuators)]))
+    lowest = float((corners @ R[2]).min() + t[2])
+    return float(in_object) + float(lowest < table_clearance) + float(approach[2] > 0.2)
