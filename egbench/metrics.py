@@ -58,11 +58,20 @@ EPSILON_VERSION = "epsilon-q1-v1"
 
 
 def friction_cone_wrenches(
-    points: np.ndarray, outward_normals: np.ndarray, centre: np.ndarray, scale: float, mu: float, edges: int = 8
+    points: np.ndarray,
+    outward_normals: np.ndarray,
+    centre: np.ndarray,
+    scale: float,
+    mu: float,
+    edges: int = 8,
+    torsion: float = 0.0,
 ) -> np.ndarray:
-    """Unit contact forces on the edges of linearised friction cones and their wrenches: (K, N, 3) → (K, N·edges, 6).
+    """Unit contact forces on the edges of linearised friction cones and their wrenches: (K, N, 3) → (K, N·edges, 6),
+    or (K, 2·N·edges, 6) with soft-finger ``torsion``.
 
-    Torques are taken about ``centre`` and divided by ``scale`` so forces and torques are commensurate.
+    Torques are taken about ``centre`` and divided by ``scale`` so forces and torques are commensurate. ``torsion``
+    (m) is the largest moment about the normal per unit normal force (MuJoCo's condim-4 torsional friction); with it
+    each edge wrench appears twice, twisted either way, so two opposed contacts can resist twist about their axis.
     """
     n = -np.asarray(outward_normals, float)  # forces push into the object
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
@@ -78,7 +87,15 @@ def friction_cone_wrenches(
     arms = (np.asarray(points, float) - centre) / scale
     torques = np.cross(arms[..., None, :], forces)
     K = forces.shape[0]
-    return np.concatenate([forces, torques], axis=-1).reshape(K, -1, 6)
+    wrenches = np.concatenate([forces, torques], axis=-1)
+    if torsion > 0:
+        normal_force = np.sum(forces * n[..., None, :], axis=-1, keepdims=True)
+        twist = torsion / scale * normal_force * n[..., None, :]
+        twisted = [wrenches.copy(), wrenches.copy()]
+        twisted[0][..., 3:] += twist
+        twisted[1][..., 3:] -= twist
+        wrenches = np.concatenate(twisted, axis=-2)
+    return wrenches.reshape(K, -1, 6)
 
 
 def epsilon_quality(
@@ -88,12 +105,13 @@ def epsilon_quality(
     scale: float,
     mu: float = 0.5,
     edges: int = 8,
+    torsion: float = 0.0,
 ) -> np.ndarray:
     """Ferrari–Canny Q1 for K contact sets (K, N, 3) → (K,): the radius of the largest ball around the origin inside
     the convex hull of the contact wrenches (0 when the origin is outside: no force closure)."""
     from scipy.spatial import ConvexHull, QhullError
 
-    wrenches = friction_cone_wrenches(points, outward_normals, centre, scale, mu, edges)
+    wrenches = friction_cone_wrenches(points, outward_normals, centre, scale, mu, edges, torsion)
     out = np.zeros(len(wrenches))
     for k, w in enumerate(wrenches):
         if np.linalg.matrix_rank(w, tol=1e-9) < 6:
@@ -114,6 +132,10 @@ def force_closure_share(
     scale: float,
     mus: tuple[float, ...] = (0.2, 0.4, 0.6, 0.8, 1.0, 1.2),
     edges: int = 8,
+    torsion: float = 0.0,
 ) -> dict[float, float]:
     """Share of the K sets in force closure (ε > 0) for each friction coefficient (graspnetAPI's μ sweep)."""
-    return {mu: float(np.mean(epsilon_quality(points, outward_normals, centre, scale, mu, edges) > 0)) for mu in mus}
+    return {
+        mu: float(np.mean(epsilon_quality(points, outward_normals, centre, scale, mu, edges, torsion) > 0))
+        for mu in mus
+    }

@@ -120,19 +120,20 @@ def load_suite(path: str | Path) -> LoadedSuite:
     return LoadedSuite(suite, path, positions)
 
 
-def _check_options(loaded: LoadedSuite, registry: Registry, kind: str, field: str, i: int, ref) -> dict[str, Any]:
-    """Validate a plugin's options against its own Config; errors carry the suite path and line."""
+def check_plugin_options(loaded, registry: Registry, kind: str, loc: tuple[Any, ...], ref) -> dict[str, Any]:
+    """Validate a plugin's options against its own Config; errors carry the file, line and field path ``loc``."""
     plugin = registry.get(kind, ref.name)
     config_cls = getattr(plugin, "Config", None)
     if config_cls is None:
         if ref.options:
-            raise ConfigError(f"{loaded.where(field, i, 'options')} {field}.{i}.options: {ref.name} takes no options")
+            field = ".".join(map(str, loc))
+            raise ConfigError(f"{loaded.where(*loc, 'options')} {field}.options: {ref.name} takes no options")
         return {}
     try:
         return config_cls.model_validate(ref.options).model_dump(mode="json")
     except ValidationError as exc:
         raise ConfigError(
-            format_validation_error(exc, loaded.source, loaded.positions, prefix=(field, i, "options"))
+            format_validation_error(exc, loaded.source, loaded.positions, prefix=(*loc, "options"))
         ) from exc
 
 
@@ -179,7 +180,7 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
     for field, kind in _PLUGIN_FIELDS:
         for i, ref in enumerate(getattr(suite, field)):
             try:
-                options[f"{field}:{i}"] = _check_options(loaded, registry, kind, field, i, ref)
+                options[f"{field}:{i}"] = check_plugin_options(loaded, registry, kind, (field, i), ref)
             except ConfigError as exc:
                 errors.append(str(exc))
     if errors:

@@ -56,3 +56,16 @@ def test_sweep_over_friction_is_monotone_on_random_sets():
     values = list(share.values())
     assert list(share) == pytest.approx([0.2, 0.4, 0.6, 0.8, 1.0, 1.2])
     assert all(b >= a for a, b in itertools.pairwise(values)) and values[-1] > values[0]
+
+
+def test_soft_finger_torsion_closes_an_antipodal_pinch():
+    points, normals = _ring(2)
+    soft = epsilon_quality(points, normals, np.zeros(3), R, mu=0.5, torsion=0.005)[0]
+    assert soft > 0  # torsional friction resists the twist that point contacts cannot
+    sliding = _ring(2, phase=0.0)[0].copy(), np.tile([1.0, 0, 0], (1, 2, 1))  # both pushing the same way
+    assert epsilon_quality(*sliding, np.zeros(3), R, mu=0.5, torsion=0.005)[0] == 0.0
+    tripod = _ring(3)
+    assert (
+        epsilon_quality(*tripod, np.zeros(3), R, mu=0.5, torsion=0.005)[0]
+        >= epsilon_quality(*tripod, np.zeros(3), R, mu=0.5)[0]
+    )

@@ -1,0 +1,24 @@
+# The CPU dataset: every built-in gripper; train on primitives + pybullet_data random objects, test on YCB
+# (../shared/assets/ycb, relative to the repository root). Splits are by object. Measured on 2 shared cores: see
+# README "Training data".
+name: small
+seed: 0
+simulator: mujoco
+protocol: efficientgrasp-v1
+grippers: [barrett_bh8_280, parallel_jaw, ruth, kinova_kg3, robotiq_3f, four_finger]
+splits:
+  train:
+    object_sets:
+      - name: primitives
+      - {name: pybullet_data, include: ["random_urdfs/*"], count: 20, pick: random}
+    views: 2
+  test:
+    object_sets:
+      - {name: ycb, options: {root: ../shared/assets/ycb}}
+    views: 1
+labels:
+  contacts_on: complete
+  candidates: 4096
+  max_checked: 128
+  audit: 32
+workers: 2
