@@ -320,6 +320,11 @@ def gripper_show(
         console.print(f"recording: {rrd}  (open it with: rerun {rrd})")
 
 
+from egbench.cli.data import data_app  # noqa: E402  (a sub-app; it imports nothing heavy)
+
+app.add_typer(data_app, name="data")
+
+
 def main() -> None:
     try:
         app()
