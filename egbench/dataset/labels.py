@@ -16,12 +16,12 @@ from egbench.reach import align_to_workspace, contact_plane_normal, hand_clearan
 from egbench.types import ObjectCloud
 from egbench.workspace import workspace_index
 
-CLEARANCE_TRIES = 4  # aligned rows within tolerance checked for clearance, best fit first
+CLEARANCE_TRIES = 4  # aligned rows within tolerance (pads facing the surface) checked for clearance, best fit first
 
 
 def reach(gripper: Gripper, cloud: ObjectCloud, tuple_index: np.ndarray, settings: LabelSettings) -> dict[str, Any]:
-    """Best Kabsch alignment of one contact set to the workspace that leaves the hand clear of the object and the
-    table: its fit (m), whether it is clear, the finger order, workspace row and palm pose."""
+    """Best Kabsch alignment of one contact set to the workspace whose pads face the surfaces and that leaves the
+    hand clear of the object and the table: its fit (m), whether it is so, the finger order, row and palm pose."""
     index = workspace_index(gripper)
     points, normals = cloud.points[tuple_index], cloud.normals[tuple_index]
     n_world = contact_plane_normal(points, cloud.points.mean(axis=0))
@@ -29,9 +29,15 @@ def reach(gripper: Gripper, cloud: ObjectCloud, tuple_index: np.ndarray, setting
         align_to_workspace(gripper, index, points, normals, n_world, settings.neighbours), key=lambda a: a.fit
     )
     best = aligned[0]
-    for a in aligned[:CLEARANCE_TRIES]:
-        if a.fit > settings.reach_tolerance:
+    facing = np.cos(np.deg2rad(settings.max_pad_angle_deg))
+    tried = 0
+    for a in aligned:
+        if a.fit > settings.reach_tolerance or tried == CLEARANCE_TRIES:
             break
+        pads_world = index.pads_palm[a.row] @ a.T_palm_world[:3, :3].T
+        if np.min(-np.sum(pads_world * normals[a.order], axis=1)) < facing:
+            continue  # a pad would face away from the surface it should push
+        tried += 1
         penalty = hand_clearance_penalty(
             gripper,
             a.T_palm_world,

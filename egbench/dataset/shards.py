@@ -42,7 +42,7 @@ def write_shard(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any])
     ):
         for name in sorted(entries):
             buffer = io.BytesIO()
-            np.lib.format.write_array(buffer, np.ascontiguousarray(entries[name]), allow_pickle=False)
+            np.lib.format.write_array(buffer, np.asarray(entries[name]), allow_pickle=False)
             info = zipfile.ZipInfo(f"{name}.npy", date_time=_ZIP_TIME)
             info.compress_type = zipfile.ZIP_DEFLATED
             zf.writestr(info, buffer.getvalue())

@@ -43,6 +43,9 @@ class LabelSettings(_Strict):
     max_checked: int = Field(256, ge=1, description="GQS- and signature-passing sets scored fully, best GQS first")
     reach_tolerance: float = Field(0.005, gt=0, description="largest fingertip distance after Kabsch alignment (m)")
     neighbours: int = Field(8, ge=1, description="workspace rows aligned per finger assignment")
+    max_pad_angle_deg: float = Field(
+        90.0, gt=0, le=180, description="largest angle between a pad and the surface it pushes (as the analytic IK)"
+    )
     palm_clearance: float = Field(0.005, ge=0, description="object points at least this far in front of the palm")
     table_clearance: float = Field(-0.01, description="lowest height of the hand's box above the table (m)")
     audit: int = Field(48, ge=0, description="uniformly drawn candidates scored fully: negatives and statistics")

@@ -1,0 +1,222 @@
+"""Ground-truth contact sets: generated from real MuJoCo views, checked against the scores they claim, replayed in
+trials."""
+
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+from conftest import REPO
+from test_cli import egbench
+
+from egbench.dataset.generate import generate
+from egbench.dataset.shards import cloud_digest, read_index, read_manifest, read_shard
+from egbench.dataset.spec import expand_views, load_spec
+from egbench.errors import ConfigError
+
+pytestmark = pytest.mark.mujoco
+
+SPEC = {
+    "name": "tiny",
+    "seed": 3,
+    "grippers": ["parallel_jaw", "barrett_bh8_280"],
+    "overrides": {"hold_s": 1.0},
+    "splits": {
+        "train": {"object_sets": [{"name": "primitives", "include": ["sphere_002"]}], "views": 1},
+        "test": {"object_sets": [{"name": "primitives", "include": ["cylinder_001"]}], "views": 1},
+    },
+    "labels": {"contacts_on": "complete", "candidates": 1024, "max_checked": 24, "audit": 6, "mu_sweep": [0.2, 1.2]},
+}
+
+
+def write_spec(path, **changes):
+    spec = {**SPEC, **changes}
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    root = tmp_path_factory.mktemp("dataset")
+    spec = load_spec(write_spec(root / "spec.yaml"))
+    summary = generate(spec, root / "out", workers=1)
+    assert (summary.total, summary.generated, summary.skipped) == (4, 4, 0)
+    return spec, root / "out"
+
+
+def _shards(out):
+    return {p.relative_to(out): p.read_bytes() for p in sorted((out / "shards").rglob("*.npz"))}
+
+
+def test_same_seed_same_bytes_in_a_pool_and_another_seed_differs(dataset, tmp_path):
+    spec, out = dataset
+    again = generate(spec, tmp_path / "again", workers=2)
+    assert again.generated == 4
+    assert _shards(tmp_path / "again") == _shards(out)
+    assert (tmp_path / "again" / "index.jsonl").read_text() == (out / "index.jsonl").read_text()
+    other = load_spec(write_spec(tmp_path / "other.yaml", seed=4, grippers=["parallel_jaw"]))
+    generate(other, tmp_path / "other", workers=1)
+    a, _ = read_shard(out / read_index(out)[0]["shard"])
+    b, _ = read_shard(tmp_path / "other" / read_index(tmp_path / "other")[0]["shard"])
+    assert not np.array_equal(a["points"], b["points"])  # another seed: another pose, another view
+
+
+def test_positives_meet_every_criterion_recomputed_independently(dataset, registry):
+    from egbench.folders import resolve_gripper
+    from egbench.geometry import apply
+    from egbench.metrics import epsilon_quality, gqs
+    from egbench.workspace import workspace_index
+
+    spec, out = dataset
+    labels = spec.spec.labels
+    positives = 0
+    for entry in read_index(out):
+        arrays, meta = read_shard(out / entry["shard"])
+        gripper = resolve_gripper(registry, entry["gripper"])
+        workspace = workspace_index(gripper)
+        points = arrays["label_points"].astype(float)
+        normals = arrays["label_normals"].astype(float)
+        centre, scale = arrays["object_centre"], float(arrays["object_scale"])
+        mask = arrays["checked_positive"]
+        positives += int(mask.sum())
+        for k in np.flatnonzero(mask):
+            t = arrays["checked_tuples"][k]
+            p, n = points[t], normals[t]
+            assert gqs(p[None], n[None], centre, scale)[0] > labels.gqs_threshold
+            assert epsilon_quality(p[None], n[None], centre, scale, labels.mu, torsion=labels.torsion)[0] > 0
+            T = arrays["checked_T_palm_world"][k].astype(float)
+            row = int(arrays["checked_row"][k])
+            # Kabsch residual: the workspace row's fingertips, moved by the stored palm pose, onto the contacts.
+            assert np.linalg.norm(apply(T, workspace.tips_palm[row]) - p, axis=1).max() <= labels.reach_tolerance + 1e-5
+            approach = T[:3, :3] @ gripper.approach_palm
+            assert ((points - T[:3, 3]) @ approach).min() >= labels.palm_clearance - 1e-5  # palm clear of the object
+            corners = gripper.box_corners_palm(workspace.actuators[row][None])
+            assert (corners @ T[2, :3]).min() + T[2, 3] >= labels.table_clearance - 1e-5  # and of the table
+            pads = workspace.pads_palm[row] @ T[:3, :3].T
+            assert np.all(-np.sum(pads * n, axis=1) >= -1e-5)  # every pad faces the surface it pushes
+        # Negatives: the audit's non-positives really fail a criterion.
+        for k in np.flatnonzero(~arrays["audit_positive"]):
+            failed = [
+                arrays["audit_gqs"][k] <= labels.gqs_threshold,
+                arrays["audit_epsilon"][k] <= 0,
+                not arrays["audit_reachable"][k],
+            ]
+            assert any(failed)
+        assert meta["counts"]["positives"] == int(mask.sum())
+        # Stage labels agree with the positives.
+        assert arrays["point_count"].sum() == gripper.n_fingers * mask.sum()
+        if gripper.n_fingers == 3:
+            assert len(arrays["triples"]) == len({tuple(sorted(t)) for t in arrays["checked_tuples"][mask]})
+    assert positives > 0
+
+
+def test_splits_are_by_object(dataset, tmp_path, registry):
+    spec, out = dataset
+    manifest = read_manifest(out)
+    assert set(manifest["splits"]["train"]).isdisjoint(manifest["splits"]["test"])
+    views, _ = expand_views(spec, registry)
+    assert {v.split for v in views if v.object_name == "sphere_002"} == {"train"}
+    both = {"object_sets": [{"name": "primitives", "include": ["sphere_002", "box_*"]}], "views": 1}
+    bad = load_spec(write_spec(tmp_path / "bad.yaml", splits={"train": SPEC["splits"]["train"], "test": both}))
+    with pytest.raises(ConfigError, match="primitives/sphere_002 is in both 'train' and 'test'; splits are by object"):
+        expand_views(bad, registry)
+
+
+def test_resume_generates_only_missing_shards(dataset, tmp_path):
+    spec, out = dataset
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    missing = copy / read_index(copy)[1]["shard"]
+    missing.unlink()
+    kept = {p: p.stat().st_mtime_ns for p in (copy / "shards").rglob("*.npz")}
+    summary = generate(spec, copy, workers=1)
+    assert (summary.generated, summary.skipped) == (1, 3)
+    assert all(p.stat().st_mtime_ns == t for p, t in kept.items())
+    assert _shards(copy) == _shards(out)
+
+
+def test_manifest_names_version_seed_spec_and_gripper_hashes(dataset, tmp_path, registry):
+    import egbench
+    from egbench.folders import resolve_gripper
+
+    spec, out = dataset
+    manifest = read_manifest(out)
+    assert manifest["egbench_version"] == egbench.__version__
+    assert manifest["seed"] == 3 and manifest["spec_hash"] == spec.hash and manifest["views"] == 4
+    assert manifest["spec"]["labels"]["candidates"] == 1024
+    for name in ("parallel_jaw", "barrett_bh8_280"):
+        assert manifest["gripper_content_hashes"][name] == resolve_gripper(registry, name).content_hash
+    changed = load_spec(write_spec(tmp_path / "changed.yaml", labels={**SPEC["labels"], "candidates": 512}))
+    with pytest.raises(ConfigError, match="another spec"):
+        generate(changed, out, workers=1)
+
+
+def test_stats_prints_tables_and_writes_pngs(dataset, tmp_path):
+    _, out = dataset
+    result = egbench("data", "stats", out, "--plots", tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "parallel_jaw" in result.stdout and "μ=0.2" in result.stdout and "μ=1.2" in result.stdout
+    for name in ("gqs.png", "epsilon.png", "mu_sweep.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_spec_is_one_line_naming_file_and_line(tmp_path):
+    path = write_spec(tmp_path / "bad.yaml", labels={"candidates": 0})
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if "candidates" in text)
+    result = egbench("data", "generate", "--spec", path, "--out", tmp_path / "out")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"{path}:{line} labels.candidates" in lines[0]
+
+
+def test_replay_generator_reproduces_the_stored_view_and_set_in_a_trial(tmp_path, registry):
+    """Labels on the observed cloud itself: the trial with the view's seed sees the same bytes and executes the
+    stored tuple of its own cloud."""
+    from egbench.folders import resolve_gripper
+    from egbench.objects.selection import open_object_set
+    from egbench.trial import run_trial
+    from egbench.types import TrialSpec
+    from egbench_analytic.solver import AnalyticIKSolver
+    from egbench_dataset.generator import DatasetConfig, DatasetContactGenerator
+
+    labels = {**SPEC["labels"], "contacts_on": "observed"}
+    spec = load_spec(write_spec(tmp_path / "obs.yaml", grippers=["parallel_jaw"], labels=labels))
+    generate(spec, tmp_path / "obs", workers=1)
+    entry = next(e for e in read_index(tmp_path / "obs") if e["object_name"] == "sphere_002")
+    arrays, _ = read_shard(tmp_path / "obs" / entry["shard"])
+    settings = spec.settings
+    gripper = resolve_gripper(registry, "parallel_jaw")
+    scene = registry.get("simulators", "mujoco")().make_scene(gripper, settings.camera.model_dump())
+    asset = open_object_set(registry, "primitives", {}, 3).load("sphere_002")
+    generator = DatasetContactGenerator(DatasetConfig(directory=str(tmp_path / "obs"), kind="negative"))
+    trial = TrialSpec(
+        suite="t", simulator="mujoco", gripper="parallel_jaw", arm="floating", generator="dataset",
+        ik_solver="analytic", object_set="primitives", object_name="sphere_002", trial_index=entry["view"],
+        seed=entry["seed"], suite_seed=3, protocol=settings.model_dump(mode="json"), plugin_options={},
+    )  # fmt: skip
+    try:
+        out = run_trial(trial, scene, gripper, asset, generator, AnalyticIKSolver(), settings, record=False)
+        assert cloud_digest(out["cloud"].points) == entry["cloud_digest"]
+        np.testing.assert_array_equal(out["cloud"].points.astype(np.float32), arrays["points"])
+        stored = arrays["audit_tuples"][np.flatnonzero(~arrays["audit_positive"])[0]]
+        np.testing.assert_array_equal(out["sets"][0].points, out["cloud"].points[stored])
+        moved = {**trial.__dict__, "seed": entry["seed"] + 1}
+        with pytest.raises(ConfigError, match="no view of parallel_jaw that matches"):
+            run_trial(TrialSpec(**moved), scene, gripper, asset, generator, AnalyticIKSolver(), settings, False)
+    finally:
+        scene.close()
+
+
+def test_validate_executes_positives_and_negatives_through_trials(dataset, tmp_path):
+    _, out = dataset
+    result = egbench("data", "validate", out, "--samples", "1", "--gripper", "parallel_jaw", "--out", tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "positive" in result.stdout and "negative" in result.stdout
+    assert (tmp_path / "results.sqlite").is_file() and (tmp_path / "suite.yaml").is_file()
+
+
+def test_small_and_paper_specs_validate(registry, shared_assets, monkeypatch):
+    monkeypatch.chdir(REPO)
+    for name in ("small", "paper"):
+        views, _ = expand_views(load_spec(REPO / "data" / "specs" / f"{name}.yaml"), registry)
+        assert {v.split for v in views} == {"train", "test"}
