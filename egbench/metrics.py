@@ -67,11 +67,11 @@ def friction_cone_wrenches(
     torsion: float = 0.0,
 ) -> np.ndarray:
     """Unit contact forces on the edges of linearised friction cones and their wrenches: (K, N, 3) → (K, N·edges, 6),
-    or (K, 2·N·edges, 6) with soft-finger ``torsion``.
+    or (K, N·(edges + 2), 6) with soft-finger ``torsion``.
 
     Torques are taken about ``centre`` and divided by ``scale`` so forces and torques are commensurate. ``torsion``
     (m) is the largest moment about the normal per unit normal force (MuJoCo's condim-4 torsional friction); with it
-    each edge wrench appears twice, twisted either way, so two opposed contacts can resist twist about their axis.
+    two opposed contacts can resist twist about their axis.
     """
     n = -np.asarray(outward_normals, float)  # forces push into the object
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
@@ -89,12 +89,12 @@ def friction_cone_wrenches(
     K = forces.shape[0]
     wrenches = np.concatenate([forces, torques], axis=-1)
     if torsion > 0:
-        normal_force = np.sum(forces * n[..., None, :], axis=-1, keepdims=True)
-        twist = torsion / scale * normal_force * n[..., None, :]
-        twisted = [wrenches.copy(), wrenches.copy()]
-        twisted[0][..., 3:] += twist
-        twisted[1][..., 3:] -= twist
-        wrenches = np.concatenate(twisted, axis=-2)
+        # The pure normal force with the largest twist either way: two wrenches per contact instead of doubling
+        # every edge, a slightly smaller (conservative) hull that keeps qhull fast.
+        normal_torque = np.cross(arms, n)
+        twist = torsion / scale * n
+        twisted = [np.concatenate([n, normal_torque + sign * twist], axis=-1) for sign in (1.0, -1.0)]
+        wrenches = np.concatenate([wrenches, np.stack(twisted, axis=-2)], axis=-2)
     return wrenches.reshape(K, -1, 6)
 
 

@@ -107,6 +107,7 @@ def test_builtins_are_registered_like_third_party_plugins(registry):
 def test_importing_egbench_imports_no_heavy_dependency():
     code = (
         "import sys, egbench, egbench.cli, egbench.suite, egbench.registry, egbench.runner, egbench.trial\n"
+        "import egbench.dataset.generate, egbench.dataset.stats, egbench.dataset.validate\n"
         "heavy = [m for m in ('mujoco', 'pybullet', 'sapien', 'torch', 'ray', 'rerun') if m in sys.modules]\n"
         "print(','.join(heavy))"
     )
