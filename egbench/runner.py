@@ -8,7 +8,7 @@ import json
 import multiprocessing
 import platform
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -231,6 +231,17 @@ def provenance(registry: Registry, loaded: LoadedSuite) -> dict[str, Any]:
     }
 
 
+def completed_or_cancelled(futures: Iterable[cf.Future]) -> Iterator[cf.Future]:
+    """Futures as they finish; on Ctrl-C the pending ones are cancelled before the interrupt goes on."""
+    futures = list(futures)
+    try:
+        yield from cf.as_completed(futures)
+    except KeyboardInterrupt:
+        for f in futures:
+            f.cancel()
+        raise
+
+
 def run_suite(
     loaded: LoadedSuite,
     out_dir: Path,
@@ -282,17 +293,12 @@ def run_suite(
             ctx = multiprocessing.get_context("spawn")
             with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init) as pool:
                 futures = {pool.submit(_worker_run, s.canonical_json(), str(out_dir), record): s for s in todo}
-                try:
-                    for future in cf.as_completed(futures):
-                        try:
-                            result = future.result()
-                        except Exception as exc:  # the worker process died (crash, out of memory)
-                            result = _error_result(futures[future], exc)
-                        finished(result)
-                except KeyboardInterrupt:
-                    for f in futures:
-                        f.cancel()
-                    raise
+                for future in completed_or_cancelled(futures):
+                    try:
+                        result = future.result()
+                    except Exception as exc:  # the worker process died (crash, out of memory)
+                        result = _error_result(futures[future], exc)
+                    finished(result)
     except KeyboardInterrupt:
         summary.interrupted = True
     finally:

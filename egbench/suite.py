@@ -6,9 +6,9 @@ import dataclasses
 import hashlib
 import json
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from egbench.errors import ConfigError
 from egbench.folders import resolve_arm, resolve_gripper
@@ -55,6 +55,20 @@ def _as_ref(value: Any) -> Any:
     return {"name": value} if isinstance(value, str) else value
 
 
+def as_refs(value: Any) -> Any:
+    """Plugin entries may be bare names: ``[mujoco]`` means ``[{name: mujoco}]``."""
+    return [_as_ref(v) for v in value] if isinstance(value, list) else value
+
+
+def _known_protocol(value: str) -> str:
+    if value not in PRESETS:
+        raise ValueError(f"unknown protocol preset {value!r}; known: {', '.join(PRESETS)}")
+    return value
+
+
+ProtocolName = Annotated[str, AfterValidator(_known_protocol)]
+
+
 class Suite(_Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     seed: int = 0
@@ -64,7 +78,7 @@ class Suite(_Strict):
     ik_solvers: list[PluginRef] = Field(min_length=1)
     object_sets: list[ObjectSetRef] = Field(min_length=1)
     trials_per_object: int = Field(5, ge=1)
-    protocol: str = "efficientgrasp-v1"
+    protocol: ProtocolName = "efficientgrasp-v1"
     overrides: dict[str, Any] = {}
     output: str | None = Field(None, description="output directory (relative to the suite file)")
     workers: int = Field(1, ge=1)
@@ -72,14 +86,7 @@ class Suite(_Strict):
     @field_validator("simulators", "grippers", "generators", "ik_solvers", "object_sets", mode="before")
     @classmethod
     def _names_to_refs(cls, value: Any) -> Any:
-        return [_as_ref(v) for v in value] if isinstance(value, list) else value
-
-    @field_validator("protocol")
-    @classmethod
-    def _known_protocol(cls, value: str) -> str:
-        if value not in PRESETS:
-            raise ValueError(f"unknown protocol preset {value!r}; known: {', '.join(PRESETS)}")
-        return value
+        return as_refs(value)
 
 
 @dataclasses.dataclass

@@ -10,7 +10,7 @@ splits:
   train:
     object_sets:
       - name: primitives
-      - {name: pybullet_data, include: ["random_urdfs/*"], count: 20, pick: random}
+      - {name: pybullet_data, include: ["random_urdfs/*"], count: 16, pick: random}
     views: 2
   test:
     object_sets:
@@ -19,6 +19,6 @@ splits:
 labels:
   contacts_on: complete
   candidates: 4096
-  max_checked: 128
-  audit: 32
+  max_checked: 64
+  audit: 16
 workers: 2

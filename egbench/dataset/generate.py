@@ -30,6 +30,7 @@ from egbench.dataset.shards import (
 from egbench.dataset.spec import LoadedSpec, View, expand_views, gripper_hashes, spec_from_data, spec_json
 from egbench.errors import ConfigError
 from egbench.registry import Registry
+from egbench.runner import completed_or_cancelled
 from egbench.seeding import derive_seed
 
 MAX_SCENES = 2  # per worker; views are ordered so that those of one gripper run together
@@ -241,14 +242,8 @@ def generate(
             ctx = multiprocessing.get_context("spawn")
             init = (spec_json(loaded), loaded.source, set_options)
             with cf.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init, initargs=init) as pool:
-                futures = [pool.submit(_worker_label, v, str(out_dir)) for v in todo]
-                try:
-                    for future in cf.as_completed(futures):
-                        finished(future.result())
-                except KeyboardInterrupt:
-                    for f in futures:
-                        f.cancel()
-                    raise
+                for future in completed_or_cancelled(pool.submit(_worker_label, v, str(out_dir)) for v in todo):
+                    finished(future.result())
     except KeyboardInterrupt:
         summary.interrupted = True
     summary.seconds = time.perf_counter() - start

@@ -6,16 +6,16 @@ import dataclasses
 import hashlib
 import json
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from egbench.errors import ConfigError
 from egbench.folders import resolve_gripper
-from egbench.protocol import PRESETS, ProtocolSettings, resolve_protocol
+from egbench.protocol import ProtocolSettings, resolve_protocol
 from egbench.registry import Registry
 from egbench.seeding import derive_seed
-from egbench.suite import GripperRef, ObjectSetRef, PluginRef, _as_ref
+from egbench.suite import GripperRef, ObjectSetRef, PluginRef, ProtocolName, _as_ref, as_refs
 from egbench.yamlio import Positions, format_validation_error, line_of, load_yaml
 
 MUS = (0.2, 0.4, 0.6, 0.8, 1.0, 1.2)  # graspnetAPI's friction sweep
@@ -60,22 +60,17 @@ class LabelSettings(_Strict):
 
 
 class Split(_Strict):
-    object_sets: list[ObjectSetRef] = Field(min_length=1)
+    object_sets: Annotated[list[ObjectSetRef], BeforeValidator(as_refs)] = Field(min_length=1)
     views: int = Field(1, ge=1, description="seeded views per object")
-
-    @field_validator("object_sets", mode="before")
-    @classmethod
-    def _names_to_refs(cls, value: Any) -> Any:
-        return [_as_ref(v) for v in value] if isinstance(value, list) else value
 
 
 class DatasetSpec(_Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     seed: int = 0
     simulator: PluginRef = PluginRef(name="mujoco")
-    protocol: str = "efficientgrasp-v1"
+    protocol: ProtocolName = "efficientgrasp-v1"
     overrides: dict[str, Any] = {}
-    grippers: list[GripperRef] = Field(min_length=1)
+    grippers: Annotated[list[GripperRef], BeforeValidator(as_refs)] = Field(min_length=1)
     splits: dict[str, Split] = Field(min_length=1)
     labels: LabelSettings = LabelSettings()
     workers: int = Field(1, ge=1)
@@ -84,18 +79,6 @@ class DatasetSpec(_Strict):
     @classmethod
     def _name_to_ref(cls, value: Any) -> Any:
         return _as_ref(value)
-
-    @field_validator("grippers", mode="before")
-    @classmethod
-    def _names_to_refs(cls, value: Any) -> Any:
-        return [_as_ref(v) for v in value] if isinstance(value, list) else value
-
-    @field_validator("protocol")
-    @classmethod
-    def _known_protocol(cls, value: str) -> str:
-        if value not in PRESETS:
-            raise ValueError(f"unknown protocol preset {value!r}; known: {', '.join(PRESETS)}")
-        return value
 
     @model_validator(mode="after")
     def _floating(self) -> DatasetSpec:
