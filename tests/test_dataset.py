@@ -107,6 +107,12 @@ def test_positives_meet_every_criterion_recomputed_independently(dataset, regist
         assert arrays["point_count"].sum() == gripper.n_fingers * mask.sum()
         if gripper.n_fingers == 3:
             assert len(arrays["triples"]) == len({tuple(sorted(t)) for t in arrays["checked_tuples"][mask]})
+        # Point labels carried over to the observed cloud: only points near a positive contact get one.
+        contacts = points[np.flatnonzero(arrays["point_count"])]
+        labelled = arrays["points"][arrays["observed_point_count"] > 0].astype(float)
+        if len(labelled):
+            gaps = np.linalg.norm(labelled[:, None] - contacts[None], axis=-1).min(axis=1)
+            assert gaps.max() <= labels.transfer_radius + 1e-5
     assert positives > 0
 
 

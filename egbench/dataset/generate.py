@@ -121,6 +121,8 @@ class ViewLabeller:
                 arrays["label_normals"] = cloud.normals.astype(np.float32)
             rng = np.random.default_rng(derive_seed(view.seed, "labels", view.gripper))
             scored, label_counts = label_view(gripper, cloud, centre, scale, labels, rng)
+            if cloud is not observed:
+                scored.update(transfer_point_labels(observed.points, cloud.points, scored, labels.transfer_radius))
             arrays.update({k: _compact(v) for k, v in scored.items()})
             counts.update(label_counts)
         entry = {
@@ -135,6 +137,22 @@ class ViewLabeller:
         }
         write_shard(shard_path(out_dir, view.key), arrays, entry)
         return {**entry, "timings_s": {"render": rendered - start, "label": time.perf_counter() - rendered}}
+
+
+def transfer_point_labels(
+    observed: np.ndarray, label_points: np.ndarray, scored: dict[str, np.ndarray], radius: float
+) -> dict[str, np.ndarray]:
+    """Point-stage labels on the observed cloud from labels on the whole surface: per observed point, the positives
+    with a contact within ``radius`` and the best GQS among them (the 5 mm of the paper's Top-k metric)."""
+    from scipy.spatial import cKDTree
+
+    count = np.zeros(len(observed), np.int32)
+    best = np.zeros(len(observed), np.float32)
+    for i, near in enumerate(cKDTree(label_points).query_ball_point(observed, radius)):
+        if near:
+            count[i] = scored["point_count"][near].sum()
+            best[i] = scored["point_best_gqs"][near].max()
+    return {"observed_point_count": count, "observed_point_best_gqs": best}
 
 
 def _compact(value: np.ndarray) -> np.ndarray:

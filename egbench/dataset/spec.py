@@ -33,6 +33,9 @@ class LabelSettings(_Strict):
         description="'observed': contacts on the trial's cloud; 'complete': on 2048 points over the whole surface of "
         "the settled object (the observed cloud is stored as the input either way)",
     )
+    transfer_radius: float = Field(
+        0.005, gt=0, description="'complete': observed points this close to a positive contact get its point label"
+    )
     torsion: float = Field(0.005, ge=0, description="soft-finger torsional friction of ε (m; MuJoCo condim 4)")
     candidates: int = Field(8192, ge=1, description="random N-tuples drawn per view and gripper")
     min_separation: float = Field(0.01, ge=0, description="smallest distance between two contacts (m)")
