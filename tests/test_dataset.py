@@ -218,7 +218,9 @@ def test_validate_executes_positives_and_negatives_through_trials(dataset, tmp_p
     result = egbench("data", "validate", out, "--samples", "1", "--gripper", "parallel_jaw", "--out", tmp_path)
     assert result.returncode == 0, result.stderr
     assert "positive" in result.stdout and "negative" in result.stdout
-    assert (tmp_path / "results.sqlite").is_file() and (tmp_path / "suite.yaml").is_file()
+    assert (tmp_path / "parallel_jaw" / "results.sqlite").is_file()
+    suite = yaml.safe_load((tmp_path / "parallel_jaw" / "suite.yaml").read_text())
+    assert suite["seed"] == 3 and suite["trials_per_object"] == 1 and suite["generators"][0]["name"] == "dataset"
 
 
 def test_small_and_paper_specs_validate(registry, shared_assets, monkeypatch):

@@ -13,15 +13,8 @@ from egbench.errors import ConfigError
 KINDS = ("positive", "negative", "reachable_negative")
 
 
-def validation_suite(directory: Path, samples: int, grippers: list[str] | None = None) -> dict[str, Any]:
-    """A suite (as data) that runs up to ``samples`` stored positives and as many negatives per gripper.
-
-    Views are taken in index order, objects round-robin so the sample spans objects; a trial's seed is the view's
-    (dataset seed, object set, object, trial index = view index), so it observes the stored view.
-    """
-    directory = Path(directory).resolve()
-    manifest = read_manifest(directory)
-    spec = manifest["spec"]
+def sample_views(directory: Path, samples: int, grippers: list[str] | None = None) -> dict[str, list[dict[str, Any]]]:
+    """Up to ``samples`` views with a stored positive per gripper, objects round-robin so the sample spans them."""
     entries = [e for e in read_index(directory) if e["counts"].get("positives", 0) > 0]
     if grippers:
         entries = [e for e in entries if e["gripper"] in grippers]
@@ -29,40 +22,47 @@ def validation_suite(directory: Path, samples: int, grippers: list[str] | None =
         raise ConfigError(f"{directory}: no stored view with a positive set for these grippers")
     chosen: dict[str, list[dict[str, Any]]] = {}
     for gripper in dict.fromkeys(e["gripper"] for e in entries):
-        mine = [e for e in entries if e["gripper"] == gripper]
         by_object: dict[tuple[str, str], list[dict[str, Any]]] = {}
-        for e in mine:
-            by_object.setdefault((e["object_set"], e["object_name"]), []).append(e)
+        for e in entries:
+            if e["gripper"] == gripper:
+                by_object.setdefault((e["object_set"], e["object_name"]), []).append(e)
         picked: list[dict[str, Any]] = []
         while len(picked) < samples and any(by_object.values()):
             for views in by_object.values():
                 if views and len(picked) < samples:
                     picked.append(views.pop(0))
         chosen[gripper] = picked
-    # One trial per (gripper, object, view): trials_per_object covers the views, objects listed by name; views of
-    # an object that were not picked run with a generator that finds no stored view and end generator_empty.
-    views_needed = 1 + max(e["view"] for picked in chosen.values() for e in picked)
-    set_refs: dict[str, dict[str, Any]] = {}
-    for picked in chosen.values():
-        for e in picked:
-            ref = set_refs.setdefault(e["object_set"], {"name": e["object_set"], "include": []})
-            if e["object_name"] not in ref["include"]:
-                ref["include"].append(e["object_name"])
+    return chosen
+
+
+def validation_suite(directory: Path, gripper: str, views: list[dict[str, Any]]) -> dict[str, Any]:
+    """A suite (as data) that executes the first stored positive, negative and reachable negative of each view.
+
+    A trial's seed is the view's (dataset seed, object set, object, trial index = view index), so it observes the
+    stored view; trials_per_object covers the highest view index, and trials of views outside the sample are left
+    out of the rates.
+    """
+    directory = Path(directory).resolve()
+    spec = read_manifest(directory)["spec"]
     options = {s["name"]: s.get("options", {}) for split in spec["splits"].values() for s in split["object_sets"]}
-    for name, ref in set_refs.items():
-        ref["options"] = options.get(name, {})
-    gripper_refs = [g for g in spec["grippers"] if g["name"] in chosen]
+    set_refs: dict[str, dict[str, Any]] = {}
+    for e in views:
+        ref = set_refs.setdefault(
+            e["object_set"], {"name": e["object_set"], "include": [], "options": options.get(e["object_set"], {})}
+        )
+        if e["object_name"] not in ref["include"]:
+            ref["include"].append(e["object_name"])
     return {
-        "name": f"validate-{spec['name']}",
+        "name": f"validate-{spec['name']}-{gripper}",
         "seed": spec["seed"],
         "simulators": [spec["simulator"]],
-        "grippers": gripper_refs,
+        "grippers": [g for g in spec["grippers"] if g["name"] == gripper],
         "generators": [
             {"name": "dataset", "options": {"directory": str(directory), "kind": kind, "pick": 0}} for kind in KINDS
         ],
         "ik_solvers": ["analytic"],
         "object_sets": list(set_refs.values()),
-        "trials_per_object": views_needed,
+        "trials_per_object": 1 + max(e["view"] for e in views),
         "protocol": spec["protocol"],
         "overrides": spec["overrides"],
     }
@@ -77,6 +77,7 @@ class ValidationRates:
 def run_validation(
     directory: Path, samples: int, out_dir: Path, grippers: list[str] | None = None, workers: int = 1
 ) -> ValidationRates:
+    """Run each gripper's validation suite into ``out_dir/<gripper>`` (resumable) and collect the lift rates."""
     import yaml
 
     from egbench.registry import Registry
@@ -84,18 +85,24 @@ def run_validation(
     from egbench.store import ResultStore
     from egbench.suite import load_suite
 
-    data = validation_suite(directory, samples, grippers)
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    suite_path = out_dir / "suite.yaml"
-    suite_path.write_text(yaml.safe_dump(data, sort_keys=False))
-    run_suite(load_suite(suite_path), out_dir, Registry.default(), workers=workers, record=False)
-    store = ResultStore(out_dir, create=False)
-    try:
-        rows = list(store.rows())
-        specs = {r["trial_id"]: store.spec(r["trial_id"]) for r in rows}
-    finally:
-        store.close()
+    rows, specs = [], {}
+    for gripper, views in sample_views(directory, samples, grippers).items():
+        run_dir = out_dir / gripper
+        run_dir.mkdir(parents=True, exist_ok=True)
+        suite_path = run_dir / "suite.yaml"
+        suite_path.write_text(yaml.safe_dump(validation_suite(directory, gripper, views), sort_keys=False))
+        run_suite(load_suite(suite_path), run_dir, Registry.default(), workers=workers, record=False)
+        store = ResultStore(run_dir, create=False)
+        try:
+            sampled = {(e["object_set"], e["object_name"], e["view"]) for e in views}
+            for row in store.rows():
+                spec = store.spec(row["trial_id"])
+                if (spec.object_set, spec.object_name, spec.trial_index) in sampled:
+                    rows.append(row)
+                    specs[row["trial_id"]] = spec
+        finally:
+            store.close()
     return ValidationRates(summarise_validation(rows, specs), out_dir)
 
 
@@ -114,6 +121,8 @@ def summarise_validation(rows: list[dict[str, Any]], specs: dict[str, Any]) -> l
         g.setdefault("outcomes", {})[failure] = g.get("outcomes", {}).get(failure, 0) + 1
     for g in groups.values():
         g["rate"] = g["lifted"] / max(1, g["trials"])
+        g["reached"] = g["trials"] - g.get("outcomes", {}).get("ik_unreachable", 0)
+        g["rate_reached"] = g["lifted"] / max(1, g["reached"])
     return [groups[k] for k in sorted(groups)]
 
 
@@ -121,9 +130,18 @@ def render_validation(rates: ValidationRates):
     from rich.table import Table
 
     table = Table(title=f"stored sets executed in the trial protocol ({rates.out_dir})")
-    for col in ("gripper", "kind", "trials", "lifted", "lift rate", "outcomes"):
+    for col in ("gripper", "kind", "trials", "lifted", "lift rate", "IK reached", "lift rate | reached", "outcomes"):
         table.add_column(col)
     for r in rates.rows:
         outcomes = ", ".join(f"{k} {v}" for k, v in sorted(r.get("outcomes", {}).items()))
-        table.add_row(r["gripper"], r["kind"], str(r["trials"]), str(r["lifted"]), f"{r['rate']:.0%}", outcomes)
+        table.add_row(
+            r["gripper"],
+            r["kind"],
+            str(r["trials"]),
+            str(r["lifted"]),
+            f"{r['rate']:.0%}",
+            str(r["reached"]),
+            f"{r['rate_reached']:.0%}",
+            outcomes,
+        )
     return table
