@@ -1,6 +1,6 @@
 # A larger dataset for machines with many cores (not run here): all 1000 random pybullet_data objects and the
-# primitives for training, YCB for testing, 8 views per object, 4× the candidates of "small". Roughly 400× the
-# small spec's work: about 2 core-days at the small spec's measured rate.
+# primitives for training, YCB for testing, 8 views per object, 4× the candidates of "small". 49,440 views, about
+# 115× the small spec's and ~5× the ε work per view: on the order of 100-200 core-hours (docs/dataset.md).
 name: paper
 seed: 0
 simulator: mujoco

@@ -1,6 +1,6 @@
 # The CPU dataset: every built-in gripper; train on primitives + pybullet_data random objects, test on YCB
-# (../shared/assets/ycb, relative to the repository root). Splits are by object. Measured on 2 shared cores: see
-# README "Training data".
+# (../shared/assets/ycb, relative to the repository root). Splits are by object. 432 views; 8.9 min with
+# --workers 2 on 2 cores shared with other jobs (docs/dataset.md).
 name: small
 seed: 0
 simulator: mujoco
