@@ -228,3 +228,18 @@ def test_small_and_paper_specs_validate(registry, shared_assets, monkeypatch):
     for name in ("small", "paper"):
         views, _ = expand_views(load_spec(REPO / "data" / "specs" / f"{name}.yaml"), registry)
         assert {v.split for v in views} == {"train", "test"}
+
+
+def test_generate_from_the_command_line_without_a_spec(tmp_path):
+    out = tmp_path / "cli"
+    result = egbench(
+        "data", "generate", "--grippers", "parallel_jaw", "--objects", "primitives:sphere_002", "--views", "1",
+        "--seed", "5", "--out", out,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    (entry,) = read_index(out)
+    assert (entry["gripper"], entry["object_name"], entry["contacts_on"]) == ("parallel_jaw", "sphere_002", "observed")
+    assert read_manifest(out)["seed"] == 5 and "1 views" in result.stdout
+    again = egbench("data", "generate", "--grippers", "parallel_jaw", "--objects", "primitives:sphere_002",
+                    "--seed", "5", "--out", out)  # fmt: skip
+    assert again.returncode == 0 and "1 already in" in again.stdout and "generated 0 views" in again.stdout
