@@ -11,7 +11,7 @@ from test_cli import egbench
 
 from egbench.dataset.generate import generate
 from egbench.dataset.shards import cloud_digest, read_index, read_manifest, read_shard
-from egbench.dataset.spec import expand_views, load_spec
+from egbench.dataset.spec import expand_views, gripper_hashes, load_spec
 from egbench.errors import ConfigError
 
 pytestmark = pytest.mark.mujoco
@@ -152,6 +152,11 @@ def test_manifest_names_version_seed_spec_and_gripper_hashes(dataset, tmp_path, 
     assert manifest["spec"]["labels"]["candidates"] == 1024
     for name in ("parallel_jaw", "barrett_bh8_280"):
         assert manifest["gripper_content_hashes"][name] == resolve_gripper(registry, name).content_hash
+    import os
+
+    folder = os.path.relpath(REPO / "grippers" / "parallel_jaw", tmp_path)
+    local = load_spec(write_spec(tmp_path / "local.yaml", grippers=[{"name": "parallel_jaw", "path": folder}]))
+    assert gripper_hashes(local, registry)["parallel_jaw"] == manifest["gripper_content_hashes"]["parallel_jaw"]
     changed = load_spec(write_spec(tmp_path / "changed.yaml", labels={**SPEC["labels"], "candidates": 512}))
     with pytest.raises(ConfigError, match="another spec"):
         generate(changed, out, workers=1)

@@ -132,6 +132,12 @@ class LoadedSpec:
 def load_spec(path: str | Path) -> LoadedSpec:
     path = Path(path)
     data, positions = load_yaml(path)
+    if isinstance(data, dict) and isinstance(data.get("grippers"), list):
+        # Gripper folders are relative to the spec, as in suites; absolute from here on, so the manifest and the
+        # validation suites written elsewhere still find them.
+        for ref in data["grippers"]:
+            if isinstance(ref, dict) and isinstance(ref.get("path"), str):
+                ref["path"] = str((path.parent / Path(ref["path"]).expanduser()).resolve())
     return spec_from_data(data, str(path), positions)
 
 
