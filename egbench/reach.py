@@ -53,13 +53,14 @@ def align_to_workspace(
     outward_normals: np.ndarray,
     n_world: np.ndarray,
     neighbours: int,
+    palm_weight: float = PALM_WEIGHT,
 ) -> list[Alignment]:
     """For every assignment of contacts to fingers, the ``neighbours`` rows nearest in signature, each aligned by
     Kabsch with a virtual palm point on the contact-plane normal (which also fixes the free rotation of two-finger
-    sets)."""
+    sets), weighted ``palm_weight`` against each fingertip's 1."""
     tips, pads = index.tips_palm, index.pads_palm
     n = gripper.n_fingers
-    weights = np.r_[np.ones(n), PALM_WEIGHT]
+    weights = np.r_[np.ones(n), palm_weight]
     out = []
     for perm in itertools.permutations(range(n)):
         order = list(perm)

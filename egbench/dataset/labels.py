@@ -12,7 +12,7 @@ from egbench.candidates import candidate_tuples
 from egbench.dataset.spec import LabelSettings
 from egbench.gripper import Gripper
 from egbench.metrics import epsilon_quality, gqs
-from egbench.reach import align_to_workspace, contact_plane_normal, hand_clearance_penalty
+from egbench.reach import PALM_WEIGHT, align_to_workspace, contact_plane_normal, hand_clearance_penalty
 from egbench.types import ObjectCloud
 from egbench.workspace import workspace_index
 
@@ -25,8 +25,12 @@ def reach(gripper: Gripper, cloud: ObjectCloud, tuple_index: np.ndarray, setting
     index = workspace_index(gripper)
     points, normals = cloud.points[tuple_index], cloud.normals[tuple_index]
     n_world = contact_plane_normal(points, cloud.points.mean(axis=0))
+    palm_weight = settings.palm_weight
+    if palm_weight is None:  # fingertips alone fix a rigid motion from three on; two need the palm's direction
+        palm_weight = PALM_WEIGHT if gripper.n_fingers == 2 else 0.0
     aligned = sorted(
-        align_to_workspace(gripper, index, points, normals, n_world, settings.neighbours), key=lambda a: a.fit
+        align_to_workspace(gripper, index, points, normals, n_world, settings.neighbours, palm_weight),
+        key=lambda a: a.fit,
     )
     best = aligned[0]
     facing = np.cos(np.deg2rad(settings.max_pad_angle_deg))

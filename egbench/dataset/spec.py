@@ -46,6 +46,12 @@ class LabelSettings(_Strict):
     max_checked: int = Field(256, ge=1, description="GQS- and signature-passing sets scored fully, best GQS first")
     reach_tolerance: float = Field(0.005, gt=0, description="largest fingertip distance after Kabsch alignment (m)")
     neighbours: int = Field(8, ge=1, description="workspace rows aligned per finger assignment")
+    palm_weight: float | None = Field(
+        0.5,
+        ge=0,
+        description="Kabsch weight of the palm's virtual point on the contact-plane normal, as the analytic IK; null: "
+        "0.5 for two fingers (it fixes their free rotation), 0 from three on (the fingertips alone decide the fit)",
+    )
     max_pad_angle_deg: float = Field(
         90.0, gt=0, le=180, description="largest angle between a pad and the surface it pushes (as the analytic IK)"
     )
