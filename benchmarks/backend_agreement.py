@@ -40,21 +40,20 @@ from egbench.trial import (
     Trace,
     execute,
     judge,
-    observe,
     plan_grasp,
     random_object_pose,
     settle,
+    settle_and_observe,
 )
 
 REPO = Path(__file__).resolve().parents[1]
 
 
-def settled(scene, asset, spec, settings):
-    rng = np.random.default_rng(spec.seed)
+def settled(scene, asset, spec, settings) -> None:
+    """The trial's settling without its observation (settle_and_observe's first half)."""
     scene.load_object(asset)
-    scene.place_object(random_object_pose(asset, settings, rng))
+    scene.place_object(random_object_pose(asset, settings, np.random.default_rng(spec.seed)))
     settle(scene, settings)
-    return rng
 
 
 def trial_key(spec) -> tuple:
@@ -102,8 +101,7 @@ def main() -> None:
                 dR = poses[sim][:3, :3] @ poses["mujoco"][:3, :3].T
                 angle = np.degrees(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
                 offsets.append((sim, np.linalg.norm(poses[sim][:3, 3] - poses["mujoco"][:3, 3]) * 1000, angle))
-            rng = settled(scenes["mujoco"], asset, spec, settings)
-            cloud = observe(scenes["mujoco"], settings, rng)
+            cloud, _ = settle_and_observe(scenes["mujoco"], asset, settings, spec.seed)
             generator = worker.plugin("contact_generators", spec.generator, spec.plugin_options["generator"])
             ik = worker.plugin("ik_solvers", spec.ik_solver, spec.plugin_options["ik_solver"])
             plugin_rng = np.random.default_rng(derive_seed(spec.seed, spec.gripper, spec.generator, spec.ik_solver))
