@@ -29,3 +29,11 @@ def resolve_gripper(registry: Registry, name: str, path: str | None = None) -> G
 
 def resolve_arm(registry: Registry, name: str) -> Arm:
     return Arm.load(plugin_folder(registry, "arms", name))
+
+
+def gripper_by_name_or_folder(name: str, registry: Registry | None = None) -> Gripper:
+    """A registered gripper by name, or a gripper folder on disk (for grippers in progress)."""
+    path = Path(name).expanduser()
+    if path.is_dir():
+        return Gripper.load(path)
+    return resolve_gripper(registry or Registry.default(), name)

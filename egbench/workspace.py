@@ -89,20 +89,28 @@ def cache_dir() -> Path:
 def simulated_tips(gripper: Gripper, scene, actuators: np.ndarray, settle_s: float = 0.4) -> np.ndarray:
     """Fingertips (palm frame) after driving a simulated gripper from open to each actuator row and letting it come
     to rest, so closed loops are closed by the backend's own constraint solver: (L, A) → (L, N, 3)."""
-    from egbench.geometry import apply, invert, make_transform, min_jerk
+    from egbench.geometry import apply, invert, make_transform
 
     T_palm_world = make_transform(np.eye(3), np.array([0.0, 0.0, 1.0]))  # high above the table
     T_world_palm = invert(T_palm_world)
     out = np.empty((len(actuators), gripper.n_fingers, 3))
     for i, a in enumerate(actuators):
         scene.set_gripper(T_palm_world, gripper.open_actuators)
-        steps = 20
-        for s in min_jerk(np.arange(1, steps + 1) / steps):  # a ramp: light linkages open up under a step change
-            scene.command(T_palm_world, gripper.open_actuators + s * (a - gripper.open_actuators))
-            scene.step(settle_s / 2 / steps)
-        scene.step(settle_s / 2)
+        drive_to_rest(scene, T_palm_world, gripper.open_actuators, a, settle_s)
         out[i] = apply(T_world_palm, scene.fingertips_world())
     return out
+
+
+def drive_to_rest(scene, T_palm_world: np.ndarray, start: np.ndarray, goal: np.ndarray, settle_s: float) -> None:
+    """Ramp a simulated hand's actuator commands from ``start`` to ``goal`` (min-jerk, half of ``settle_s``) and
+    hold them for the other half, the wrist held at ``T_palm_world``."""
+    from egbench.geometry import min_jerk
+
+    steps = 20
+    for s in min_jerk(np.arange(1, steps + 1) / steps):  # a ramp: light linkages open up under a step change
+        scene.command(T_palm_world, start + s * (goal - start))
+        scene.step(settle_s / 2 / steps)
+    scene.step(settle_s / 2)
 
 
 def fingertip_workspace(

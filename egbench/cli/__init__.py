@@ -204,6 +204,11 @@ def plugins() -> None:
 gripper_app = typer.Typer(help="Inspect grippers.", no_args_is_help=True)
 app.add_typer(gripper_app, name="gripper")
 
+from egbench.cli.ik import eval_app, train_app  # noqa: E402 (sub-apps register after the main app)
+
+app.add_typer(train_app, name="train")
+app.add_typer(eval_app, name="eval")
+
 
 @gripper_app.command("list")
 def gripper_list() -> None:
@@ -232,15 +237,9 @@ def gripper_list() -> None:
 
 
 def _gripper(name: str):
-    from egbench.registry import Registry
-    from egbench.runner import resolve_gripper
+    from egbench.folders import gripper_by_name_or_folder
 
-    path = Path(name)
-    if path.is_dir():  # a folder on disk, for grippers in progress
-        from egbench.gripper import Gripper
-
-        return Gripper.load(path)
-    return resolve_gripper(Registry.default(), name)
+    return gripper_by_name_or_folder(name)
 
 
 @gripper_app.command("workspace")

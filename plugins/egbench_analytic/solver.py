@@ -59,6 +59,27 @@ def contact_plane_normal(points: np.ndarray, object_centre: np.ndarray) -> np.nd
     return n if score >= 0 else -n
 
 
+def bounded_least_squares(residuals_batch, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int = 60):
+    """Bounded least squares over a residual function evaluated on a batch of parameter vectors (B, P) → (B, R):
+    the kinematics are batched, so a forward-difference Jacobian costs about one evaluation."""
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        # Step inwards at an upper bound so every probe stays inside the bounds (the actuator ranges).
+        h = np.where(x + 1e-6 > upper, -1e-6, 1e-6)
+        F = residuals_batch(np.vstack([x, x + np.diag(h)]))
+        return ((F[1:] - F[0]) / h[:, None]).T
+
+    sol = least_squares(
+        lambda x: residuals_batch(x[None])[0],
+        np.clip(x0, lower, upper),
+        jac=jacobian,
+        bounds=(lower, upper),
+        max_nfev=max_nfev,
+        x_scale="jac",
+    )
+    return sol.x
+
+
 class AnalyticIKSolver:
     Config = AnalyticConfig
 
@@ -66,33 +87,26 @@ class AnalyticIKSolver:
         self.config = config or AnalyticConfig()
 
     def solve(self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud) -> GraspPlan:
+        actuators = workspace_index(gripper, self.config.workspace_rows).actuators
+
+        def refine(target, outward, n_world, row, T0):
+            return self._refine(gripper, target, outward, n_world, T0, actuators[row])
+
+        return self.plan(gripper, contacts, cloud, refine)
+
+    def plan(self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud, actuate) -> GraspPlan:
+        """The best plan over the ``refine`` best aligned candidates, each turned into a wrist pose and actuator
+        values by ``actuate(target, outward, n_world, row, T0) -> (T_palm_world, actuators)`` and ranked by the
+        largest per-finger residual plus the penalties (other solvers reuse this with their own ``actuate``)."""
         start = time.perf_counter()
         cfg = self.config
-        index = workspace_index(gripper, cfg.workspace_rows)
-        tips, pads, actuators = index.tips_palm, index.pads_palm, index.actuators
         n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
-        approach_palm = gripper.approach_palm
-
-        aligned = []
-        for perm in itertools.permutations(range(gripper.n_fingers)):
-            order = list(perm)
-            target, outward = contacts.points[order], contacts.normals[order]
-            _, rows = index.tree.query(index.signature(target), k=min(cfg.neighbours, len(tips)))
-            for row in np.atleast_1d(rows):
-                height = float(approach_palm @ tips[row].mean(axis=0))
-                source = np.vstack([tips[row], np.zeros(3)])
-                goal = np.vstack([target, target.mean(axis=0) + n_world * height])
-                T = kabsch(source, goal, np.r_[np.ones(len(target)), 0.5])
-                fit = np.linalg.norm(apply(T, tips[row]) - target, axis=1).max()
-                misfit = np.linalg.norm(pads[row] @ T[:3, :3].T + outward, axis=1).mean()
-                score = fit + cfg.normal_weight * misfit + self._penalty(gripper, T, cloud, actuators[row])
-                aligned.append((float(score), order, row, T))
-        aligned.sort(key=lambda c: c[0])
+        aligned = self.aligned_candidates(gripper, contacts, cloud, n_world)
 
         best = None
         for _, order, row, T0 in aligned[: cfg.refine]:
             target, outward = contacts.points[order], contacts.normals[order]
-            T, a = self._refine(gripper, target, outward, n_world, T0, actuators[row])
+            T, a = actuate(target, outward, n_world, row, T0)
             tips_palm, pads_palm = gripper.fingertip_frames_palm(a[None])
             predicted = apply(T, tips_palm[0])
             residual = np.linalg.norm(predicted - target, axis=1)
@@ -110,9 +124,47 @@ class AnalyticIKSolver:
             predicted_tips_world=predicted,
             residual_per_finger=residual,
             reachable=bool(residual.max() <= cfg.tolerance and penalty == 0.0),
-            approach_world=T[:3, :3] @ approach_palm,
+            approach_world=T[:3, :3] @ gripper.approach_palm,
             solve_time_s=time.perf_counter() - start,
         )
+
+    def aligned_candidates(
+        self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud, n_world: np.ndarray
+    ) -> list[tuple[float, list[int], int, np.ndarray]]:
+        """Workspace rows rigidly aligned to the contacts, best first: (score, finger order, row, T_palm_world)."""
+        cfg = self.config
+        index = workspace_index(gripper, cfg.workspace_rows)
+        tips, pads, actuators = index.tips_palm, index.pads_palm, index.actuators
+        approach_palm = gripper.approach_palm
+        aligned = []
+        for perm in itertools.permutations(range(gripper.n_fingers)):
+            order = list(perm)
+            target, outward = contacts.points[order], contacts.normals[order]
+            _, rows = index.tree.query(index.signature(target), k=min(cfg.neighbours, len(tips)))
+            for row in np.atleast_1d(rows):
+                height = float(approach_palm @ tips[row].mean(axis=0))
+                source = np.vstack([tips[row], np.zeros(3)])
+                goal = np.vstack([target, target.mean(axis=0) + n_world * height])
+                T = kabsch(source, goal, np.r_[np.ones(len(target)), 0.5])
+                fit = np.linalg.norm(apply(T, tips[row]) - target, axis=1).max()
+                misfit = np.linalg.norm(pads[row] @ T[:3, :3].T + outward, axis=1).mean()
+                score = fit + cfg.normal_weight * misfit + self._penalty(gripper, T, cloud, actuators[row])
+                aligned.append((float(score), order, int(row), T))
+        aligned.sort(key=lambda c: c[0])
+        return aligned
+
+    def solve_actuators(self, gripper: Gripper, targets_palm: np.ndarray) -> np.ndarray:
+        """Actuator values whose fingertips (kinematic model) reach palm-frame targets (N, 3), the wrist fixed: the
+        nearest workspace row refined by bounded least squares. → (A,)"""
+        index = workspace_index(gripper, self.config.workspace_rows)
+        flat = index.tips_palm.reshape(len(index.tips_palm), -1)
+        row = int(np.argmin(np.sum((flat - np.ravel(targets_palm)) ** 2, axis=1)))
+        lo, hi = gripper.actuator_ranges.T
+
+        def residuals_batch(X: np.ndarray) -> np.ndarray:
+            return (gripper.fingertips_palm(X) - targets_palm).reshape(len(X), -1)
+
+        return bounded_least_squares(residuals_batch, index.actuators[row], lo, hi)
 
     def _refine(self, gripper: Gripper, target, outward, n_world, T0, a0):
         lo, hi = gripper.actuator_ranges.T
@@ -120,8 +172,6 @@ class AnalyticIKSolver:
         approach_palm = gripper.approach_palm
 
         def residuals_batch(X: np.ndarray) -> np.ndarray:
-            """Residuals of many parameter vectors at once: the kinematics are batched, so a forward-difference
-            Jacobian costs about one evaluation."""
             R = Rotation.from_rotvec(X[:, :3]).as_matrix()
             tips_palm, pads_palm = gripper.fingertip_frames_palm(X[:, 6:])
             tips = np.einsum("bij,bnj->bni", R, tips_palm) + X[:, None, 3:6]
@@ -131,24 +181,9 @@ class AnalyticIKSolver:
                 [(tips - target).reshape(len(X), -1), wn * (pads + outward).reshape(len(X), -1), w * facing], axis=1
             )
 
-        def jacobian(x: np.ndarray) -> np.ndarray:
-            # Step inwards at an upper bound so every probe stays inside the actuator ranges.
-            h = np.full(len(x), 1e-6)
-            h[6:] = np.where(x[6:] + h[6:] > hi, -h[6:], h[6:])
-            F = residuals_batch(np.vstack([x, x + np.diag(h)]))
-            return ((F[1:] - F[0]) / h[:, None]).T
-
-        x0 = np.concatenate([Rotation.from_matrix(T0[:3, :3]).as_rotvec(), T0[:3, 3], np.clip(a0, lo, hi)])
+        x0 = np.concatenate([Rotation.from_matrix(T0[:3, :3]).as_rotvec(), T0[:3, 3], a0])
         big = np.full(6, np.inf)
-        sol = least_squares(
-            lambda x: residuals_batch(x[None])[0],
-            x0,
-            jac=jacobian,
-            bounds=(np.r_[-big, lo], np.r_[big, hi]),
-            max_nfev=60,
-            x_scale="jac",
-        )
-        x = sol.x
+        x = bounded_least_squares(residuals_batch, x0, np.r_[-big, lo], np.r_[big, hi])
         return make_transform(Rotation.from_rotvec(x[:3]).as_matrix(), x[3:6]), x[6:]
 
     def _penalty(self, gripper: Gripper, T_palm_world: np.ndarray, cloud: ObjectCloud, actuators: np.ndarray) -> float:

@@ -330,6 +330,10 @@ class MujocoScene:
         d = self.data
         return {name: make_transform(d.xmat[b].reshape(3, 3), d.xpos[b]) for name, b in self._gripper_bodies.items()}
 
+    def joint_positions(self) -> np.ndarray:
+        """Every movable gripper joint now, in ``Gripper.movable_joints`` order (rad or m)."""
+        return self.data.qpos[self._joint_qpos].copy()
+
     def loop_gaps(self) -> np.ndarray:
         """Distance between the two points of each closed loop now (m)."""
         d = self.data

@@ -1,0 +1,146 @@
+"""``egbench/FingertipReach-v0``: reach target fingertip positions with any gripper folder, simulated in MuJoCo.
+
+The hand floats at a fixed wrist pose; the task lives in the palm frame, so a policy does not depend on where the
+hand is. An action is the normalised ABSOLUTE actuator command in [-1, 1] (−1 = the low end of each actuator's
+range): the hand is ramped to it and left to come to rest, so one good step reaches the target and closed loops
+are closed by the simulator's own constraint solver — no kinematic model is used to act.
+
+Observation (float32): normalised measured actuator values (A), the targets in the palm frame normalised by the
+training workspace's bounding box (3N), and the previous action (A).
+Reward: −Σᵢ ‖pᵢ − pᵢ*‖² over the N fingertips, in m² (a 1 cm error on every finger of a three-finger hand is
+−3e-4). ``info["error_per_finger_m"]`` holds the per-finger distances.
+Targets are fingertip sets of the gripper's kinematic workspace (scrambled Sobol rows, ``workspace_seed``); the
+row of each episode is drawn from the env's seeded generator. Held-out targets use another ``workspace_seed``
+(``egbench.ik_eval.HELD_OUT_SEED``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import gymnasium as gym
+import numpy as np
+
+from egbench.geometry import apply, invert, make_transform
+from egbench.gripper import Gripper
+from egbench.workspace import drive_to_rest, fingertip_workspace
+
+ENV_ID = "egbench/FingertipReach-v0"
+MAX_STEPS = 100
+TRAIN_WORKSPACE_SEED = 0
+
+
+@dataclasses.dataclass(frozen=True)
+class Normalisation:
+    """Maps between actuator values / palm-frame fingertips and the policy's [-1, 1]-ish inputs and outputs."""
+
+    actuator_low: np.ndarray  # (A,)
+    actuator_high: np.ndarray  # (A,)
+    target_centre: np.ndarray  # (N, 3) m
+    target_half_extent: np.ndarray  # (N, 3) m
+
+    @staticmethod
+    def for_gripper(gripper: Gripper, rows: int = 4096) -> Normalisation:
+        tips = fingertip_workspace(gripper, rows=rows, seed=TRAIN_WORKSPACE_SEED).tips_palm
+        lo, hi = tips.min(axis=0), tips.max(axis=0)
+        low, high = gripper.actuator_ranges.T
+        return Normalisation(low, high, (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-3))
+
+    def to_actuators(self, action: np.ndarray) -> np.ndarray:
+        a = np.clip(np.asarray(action, float), -1.0, 1.0)
+        return self.actuator_low + (a + 1.0) / 2.0 * (self.actuator_high - self.actuator_low)
+
+    def to_action(self, actuators: np.ndarray) -> np.ndarray:
+        return 2.0 * (np.asarray(actuators, float) - self.actuator_low) / (self.actuator_high - self.actuator_low) - 1
+
+    def targets(self, targets_palm: np.ndarray) -> np.ndarray:
+        return ((targets_palm - self.target_centre) / self.target_half_extent).reshape(*targets_palm.shape[:-2], -1)
+
+    def observation(self, actuators: np.ndarray, targets_palm: np.ndarray, previous_action: np.ndarray) -> np.ndarray:
+        """(…, A), (…, N, 3), (…, A) → (…, 2A + 3N) float32."""
+        parts = [self.to_action(actuators), self.targets(targets_palm), np.asarray(previous_action, float)]
+        return np.concatenate(parts, axis=-1).astype(np.float32)
+
+    def to_dict(self) -> dict[str, list]:
+        return {k: v.tolist() for k, v in dataclasses.asdict(self).items()}
+
+    @staticmethod
+    def from_dict(d: dict[str, list]) -> Normalisation:
+        return Normalisation(**{k: np.asarray(v, float) for k, v in d.items()})
+
+
+def load_gripper(gripper: str | Gripper) -> Gripper:
+    if isinstance(gripper, Gripper):
+        return gripper
+    from egbench.folders import gripper_by_name_or_folder
+
+    return gripper_by_name_or_folder(gripper)
+
+
+class FingertipReachEnv(gym.Env):
+    metadata = {"render_modes": []}  # noqa: RUF012 (gymnasium's convention)
+
+    def __init__(
+        self,
+        gripper: str | Gripper = "parallel_jaw",
+        seed: int | None = None,
+        max_steps: int = MAX_STEPS,
+        workspace_seed: int = TRAIN_WORKSPACE_SEED,
+        workspace_rows: int = 4096,
+        settle_s: float = 0.4,
+    ):
+        if not 1 <= max_steps <= MAX_STEPS:
+            raise ValueError(f"max_steps must be in [1, {MAX_STEPS}], got {max_steps}")
+        from egbench.protocol import resolve_protocol
+        from egbench_mujoco.simulator import MujocoSimulator
+
+        self.gripper = load_gripper(gripper)
+        self.max_steps, self.settle_s = max_steps, settle_s
+        self.normalisation = Normalisation.for_gripper(self.gripper, workspace_rows)
+        self.targets_pool = fingertip_workspace(self.gripper, rows=workspace_rows, seed=workspace_seed).tips_palm
+        camera = resolve_protocol("efficientgrasp-v1").camera.model_dump()
+        self.scene = MujocoSimulator().make_scene(self.gripper, camera)
+        self.T_palm_world = make_transform(np.eye(3), np.array([0.0, 0.0, 1.0]))  # high above the table
+        self._T_world_palm = invert(self.T_palm_world)
+        index = {name: i for i, name in enumerate(self.gripper.movable_joints)}
+        self._actuator_joints = [index[a.joint] for a in self.gripper.spec.actuators]
+        A, N = self.gripper.n_actuators, self.gripper.n_fingers
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (A,), np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (2 * A + 3 * N,), np.float32)
+        self._command = self.gripper.open_actuators.copy()
+        self._targets = self.targets_pool[0]
+        self._steps = 0
+        if seed is not None:
+            self.np_random, _ = gym.utils.seeding.np_random(seed)
+
+    def tips_palm(self) -> np.ndarray:
+        return apply(self._T_world_palm, self.scene.fingertips_world())
+
+    def _observation(self) -> np.ndarray:
+        measured = self.scene.joint_positions()[self._actuator_joints]
+        return self.normalisation.observation(measured, self._targets, self.normalisation.to_action(self._command))
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        row = int(self.np_random.integers(len(self.targets_pool)))
+        if options and "targets_palm" in options:
+            self._targets = np.asarray(options["targets_palm"], float).reshape(self.gripper.n_fingers, 3)
+        else:
+            self._targets = self.targets_pool[row]
+        self._command = self.gripper.open_actuators.copy()
+        self.scene.set_gripper(self.T_palm_world, self._command)
+        self._steps = 0
+        return self._observation(), {"target_row": row}
+
+    def step(self, action):
+        command = self.normalisation.to_actuators(action)
+        drive_to_rest(self.scene, self.T_palm_world, self._command, command, self.settle_s)
+        self._command = command
+        self._steps += 1
+        error = np.linalg.norm(self.tips_palm() - self._targets, axis=1)
+        reward = -float(np.sum(error**2))
+        info = {"error_per_finger_m": error}
+        return self._observation(), reward, False, self._steps >= self.max_steps, info
+
+    def close(self) -> None:
+        self.scene.close()

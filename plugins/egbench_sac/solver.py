@@ -1,0 +1,57 @@
+"""``sac`` IK solver: the analytic solver's rigid alignment for the wrist, a trained SAC policy for the actuators.
+
+The policy never sees the kinematic model; the model only reports the per-finger residual of its answer (as for
+``analytic``), and a plan past ``tolerance`` is marked unreachable.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from pydantic import Field
+
+from egbench.geometry import apply, invert
+from egbench.gripper import Gripper
+from egbench.types import ContactSet, GraspPlan, ObjectCloud
+from egbench_analytic.solver import AnalyticConfig, AnalyticIKSolver
+
+
+class SacConfig(AnalyticConfig):
+    policy: str | None = Field(None, description="policy file (default: the one shipped for the gripper)")
+    policy_steps: int = Field(3, ge=1, description="closed-loop policy steps from the open hand")
+    threads: int = Field(1, ge=1, description="torch threads for the policy")
+
+
+class SacIKSolver:
+    Config = SacConfig
+
+    def __init__(self, config: SacConfig | None = None):
+        self.config = config or SacConfig()
+        self._aligner = AnalyticIKSolver(self.config)
+        self._policies: dict[str, object] = {}
+
+    def policy_for(self, gripper: Gripper):
+        from egbench_sac.policy import Policy, shipped_policy_path
+
+        path = Path(self.config.policy) if self.config.policy else shipped_policy_path(gripper.name)
+        key = f"{path}:{gripper.content_hash}"
+        if key not in self._policies:
+            import torch
+
+            torch.set_num_threads(self.config.threads)
+            self._policies[key] = Policy.load(path, gripper)
+        return self._policies[key]
+
+    def solve_actuators(self, gripper: Gripper, targets_palm: np.ndarray) -> np.ndarray:
+        """Actuator values for palm-frame targets (N, 3) → (A,)."""
+        policy = self.policy_for(gripper)
+        return policy.actuators_for(gripper, np.asarray(targets_palm)[None], self.config.policy_steps)[0]
+
+    def solve(self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud) -> GraspPlan:
+        self.policy_for(gripper)  # a missing or stale policy fails before any work
+
+        def actuate(target, outward, n_world, row, T0):
+            return T0, self.solve_actuators(gripper, apply(invert(T0), target))
+
+        return self._aligner.plan(gripper, contacts, cloud, actuate)
