@@ -106,7 +106,8 @@ class FingertipReachEnv(gym.Env):
         self._actuator_joints = [index[a.joint] for a in self.gripper.spec.actuators]
         A, N = self.gripper.n_actuators, self.gripper.n_fingers
         self.action_space = gym.spaces.Box(-1.0, 1.0, (A,), np.float32)
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (2 * A + 3 * N,), np.float32)
+        # Targets are normalised to [-1, 1] over the training workspace; ±10 leaves room for targets beyond it.
+        self.observation_space = gym.spaces.Box(-10.0, 10.0, (2 * A + 3 * N,), np.float32)
         self._command = self.gripper.open_actuators.copy()
         self._targets = self.targets_pool[0]
         self._steps = 0

@@ -18,6 +18,7 @@ import csv
 import dataclasses
 import json
 import time
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -57,12 +58,13 @@ class TrainConfig:
     settle_s: float = 0.4
 
 
-def _networks(obs_dim: int, act_dim: int, hidden: tuple[int, ...]):
+def networks(obs_dim: int, act_dim: int, hidden: tuple[int, ...], mlp=None):
+    """(actor MLP, TorchRL actor around it, Q-value network); ``mlp`` wraps an existing actor MLP instead."""
     import torch
     from tensordict.nn import NormalParamExtractor, TensorDictModule, TensorDictSequential
     from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
 
-    mlp = actor_network(obs_dim, act_dim, hidden)
+    mlp = mlp if mlp is not None else actor_network(obs_dim, act_dim, hidden)
     body = TensorDictModule(
         torch.nn.Sequential(mlp, NormalParamExtractor(scale_mapping="biased_softplus_1.0")),
         in_keys=["observation"],
@@ -96,12 +98,15 @@ def train(
     on_epoch: Callable[[dict], None] | None = None,
 ) -> Policy:
     import torch
-    from torchrl.collectors import Collector
-    from torchrl.data import LazyTensorStorage, ReplayBuffer
-    from torchrl.envs import GymWrapper, RewardScaling, TransformedEnv
-    from torchrl.objectives import SACLoss, SoftUpdate
 
     from egbench.errors import ConfigError
+
+    with warnings.catch_warnings():  # TorchRL 0.14 warns about its own internals on import
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from torchrl.collectors import Collector
+        from torchrl.data import LazyTensorStorage, ReplayBuffer
+        from torchrl.envs import GymWrapper, RewardScaling, TransformedEnv
+        from torchrl.objectives import SACLoss, SoftUpdate
 
     gripper = load_gripper(gripper)
     out = Path(out)
@@ -131,7 +136,7 @@ def train(
     env, normalisation = make_env(config.seed + frames_done)  # a resumed run draws new targets, reproducibly
     obs_dim = env.observation_spec["observation"].shape[-1]
     act_dim = env.action_spec.shape[-1]
-    mlp, actor, qvalue = _networks(obs_dim, act_dim, config.hidden)
+    mlp, actor, qvalue = networks(obs_dim, act_dim, config.hidden)
     loss = SACLoss(
         actor,
         qvalue,
