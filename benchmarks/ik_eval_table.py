@@ -1,0 +1,47 @@
+"""Per-finger IK error and solve time of IK solvers on every registered gripper (what `egbench eval ik` prints,
+as one Markdown table). Usage: python benchmarks/ik_eval_table.py [--targets 200] [--solvers analytic sac]"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--targets", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--solvers", nargs="+", default=["analytic", "sac"])
+    args = parser.parse_args()
+
+    import torch
+
+    from egbench.errors import EgbenchError
+    from egbench.folders import resolve_gripper
+    from egbench.ik_eval import evaluate_ik, held_out_targets
+    from egbench.registry import Registry
+
+    torch.set_num_threads(1)
+    registry = Registry.default()
+    print(f"| gripper | solver | targets | mean mm | median mm | p95 mm | solve ms |\n|{'---|' * 7}")
+    for name in registry.names("grippers"):
+        gripper = resolve_gripper(registry, name)
+        targets = held_out_targets(gripper, args.targets, args.seed)
+        for solver in args.solvers:
+            cls = registry.get("ik_solvers", solver)
+            try:
+                s = evaluate_ik(gripper, cls(cls.Config()), solver, targets).summary()
+            except EgbenchError as exc:
+                print(f"| {name} | {solver} | {exc} |||||")
+                continue
+            print(
+                f"| {name} | {solver} | {s['targets']} | {s['mean_mm']:.2f} | {s['median_mm']:.2f} | "
+                f"{s['p95_mm']:.2f} | {s['solve_ms']:.1f} |",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()
