@@ -180,3 +180,19 @@ def test_a_suite_runs_trials_with_the_sac_solver_end_to_end(tmp_path, registry):
     store.close()
     assert {r["ik_solver"] for r in rows} == {"sac"}
     assert all(r["ik_error_mm"] is not None and np.isfinite(r["ik_error_mm"]) for r in rows)
+
+
+def test_the_cli_trains_evaluates_and_reports_a_missing_policy_in_one_line(tmp_path):
+    from test_cli import egbench
+
+    out = egbench("train", "ik", "--gripper", "parallel_jaw", "--frames", "100", "--out", tmp_path / "run")
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "run" / "policy.pt").is_file()
+    assert len((tmp_path / "run" / "progress.csv").read_text().splitlines()) == 1 + 2  # header + two epochs
+
+    measured = egbench("eval", "ik", "--gripper", "parallel_jaw", "--solver", "analytic", "--targets", "20")
+    assert measured.returncode == 0, measured.stderr
+    assert "20 targets × 2 fingers" in measured.stdout and "median" in measured.stdout
+    missing = egbench("eval", "ik", "--gripper", "parallel_jaw", "--solver", "sac", "--policy", tmp_path / "no.pt")
+    assert missing.returncode == 2 and len(missing.stderr.strip().splitlines()) == 1
+    assert "egbench train ik --gripper parallel_jaw" in missing.stderr
