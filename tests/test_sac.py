@@ -85,7 +85,7 @@ def short_run(tmp_path_factory):
 
     out = tmp_path_factory.mktemp("sac")
     rows = []
-    config = TrainConfig(frames=900, init_random_frames=200, checkpoint_every=6, eval_targets=64)
+    config = TrainConfig(frames=600, init_random_frames=200, checkpoint_every=6, eval_targets=64)
     policy = train("parallel_jaw", out, config, on_epoch=rows.append)
     return out, policy, rows, config
 
@@ -94,7 +94,7 @@ def test_a_short_training_run_lowers_the_held_out_error(short_run):
     _, policy, rows, _ = short_run
     first, last = rows[0]["median_mm"], rows[-1]["median_mm"]
     assert last < 0.3 * first and last < 3.0, (first, last)
-    assert policy.metadata["frames"] == 900
+    assert policy.metadata["frames"] == 600
 
 
 def test_the_policy_file_round_trips_and_matches_the_torchrl_actor(short_run, tmp_path):
@@ -113,7 +113,7 @@ def test_the_policy_file_round_trips_and_matches_the_torchrl_actor(short_run, tm
         td = actor(TensorDict({"observation": torch.as_tensor(obs, dtype=torch.float32)}, batch_size=[16]))
     np.testing.assert_allclose(td["action"].numpy(), loaded.actions(obs), atol=1e-6)  # what training optimised
     assert loaded.normalisation.to_dict() == policy.normalisation.to_dict()
-    assert loaded.content_hash == gripper.content_hash and loaded.metadata["frames"] == 900
+    assert loaded.content_hash == gripper.content_hash and loaded.metadata["frames"] == 600
     assert (out / "policy.pt").stat().st_size < 1_000_000
 
 
@@ -124,9 +124,9 @@ def test_training_resumes_from_its_checkpoint(short_run, tmp_path):
     resumed_dir = tmp_path / "resumed"
     shutil.copytree(out, resumed_dir)
     more = []
-    policy = train("parallel_jaw", resumed_dir, TrainConfig(frames=1000), resume=True, on_epoch=more.append)
+    policy = train("parallel_jaw", resumed_dir, TrainConfig(frames=700), resume=True, on_epoch=more.append)
     assert [r["epoch"] for r in more] == [rows[-1]["epoch"] + 1, rows[-1]["epoch"] + 2]
-    assert policy.metadata["frames"] == 1000 and policy.metadata["config"]["init_random_frames"] == 200
+    assert policy.metadata["frames"] == 700 and policy.metadata["config"]["init_random_frames"] == 200
     with pytest.raises(ConfigError, match="--resume"):
         train("parallel_jaw", resumed_dir, config)
 
