@@ -48,7 +48,11 @@ class IkEvaluation:
         }
 
 
-def evaluate_ik(gripper: Gripper, solver, solver_name: str, targets_palm: np.ndarray) -> IkEvaluation:
+def evaluate_ik(
+    gripper: Gripper, solver, solver_name: str, targets_palm: np.ndarray, backend: str = "kinematic"
+) -> IkEvaluation:
+    """The solver's actuators for each target, scored by the kinematic model's fingertips, or (``backend`` a
+    simulator plugin) by where the simulated hand's fingertips come to rest when driven to them."""
     if not hasattr(solver, "solve_actuators"):
         raise ConfigError(
             f"ik solver {solver_name!r} has no solve_actuators(gripper, targets_palm): it cannot be measured in the "
@@ -60,5 +64,10 @@ def evaluate_ik(gripper: Gripper, solver, solver_name: str, targets_palm: np.nda
         start = time.perf_counter()
         actuators.append(solver.solve_actuators(gripper, target))
         times.append(time.perf_counter() - start)
-    errors = per_finger_errors(gripper, np.array(actuators), targets_palm)
+    if backend == "kinematic":
+        errors = per_finger_errors(gripper, np.array(actuators), targets_palm)
+    else:
+        from egbench.workspace import simulate_fingertips
+
+        errors = np.linalg.norm(simulate_fingertips(gripper, np.array(actuators), backend) - targets_palm, axis=-1)
     return IkEvaluation(gripper.name, solver_name, errors, np.array(times))

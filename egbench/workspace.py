@@ -113,6 +113,20 @@ def drive_to_rest(scene, T_palm_world: np.ndarray, start: np.ndarray, goal: np.n
     scene.step(settle_s / 2)
 
 
+def simulate_fingertips(gripper: Gripper, actuators: np.ndarray, backend: str, registry=None) -> np.ndarray:
+    """``simulated_tips`` in a fresh scene of the simulator plugin ``backend``: (L, A) → (L, N, 3) palm frame."""
+    from egbench.protocol import resolve_protocol
+    from egbench.registry import Registry
+
+    registry = registry or Registry.default()
+    simulator = registry.get("simulators", backend)()
+    scene = simulator.make_scene(gripper, resolve_protocol("efficientgrasp-v1").camera.model_dump())
+    try:
+        return simulated_tips(gripper, scene, actuators)
+    finally:
+        scene.close()
+
+
 def fingertip_workspace(
     gripper: Gripper, rows: int = 4096, seed: int = 0, backend: str = "kinematic", registry=None, use_cache=True
 ) -> Workspace:
@@ -124,16 +138,7 @@ def fingertip_workspace(
             return Workspace(gripper.name, gripper.content_hash, backend, seed, data["tips_palm"], data["actuators"])
     tips, actuators = gripper.workspace(rows, seed)
     if backend != "kinematic":
-        from egbench.protocol import resolve_protocol
-        from egbench.registry import Registry
-
-        registry = registry or Registry.default()
-        simulator = registry.get("simulators", backend)()
-        scene = simulator.make_scene(gripper, resolve_protocol("efficientgrasp-v1").camera.model_dump())
-        try:
-            tips = simulated_tips(gripper, scene, actuators)
-        finally:
-            scene.close()
+        tips = simulate_fingertips(gripper, actuators, backend, registry)
     workspace = Workspace(gripper.name, gripper.content_hash, backend, seed, tips, actuators)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)

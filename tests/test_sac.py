@@ -192,7 +192,7 @@ def test_the_cli_trains_evaluates_and_reports_a_missing_policy_in_one_line(tmp_p
 
     measured = egbench("eval", "ik", "--gripper", "parallel_jaw", "--solver", "analytic", "--targets", "20")
     assert measured.returncode == 0, measured.stderr
-    assert "20 targets × 2 fingers" in measured.stdout and "median" in measured.stdout
+    assert "(kinematic): 20 targets × 2 fingers" in measured.stdout and "median" in measured.stdout
     missing = egbench("eval", "ik", "--gripper", "parallel_jaw", "--solver", "sac", "--policy", tmp_path / "no.pt")
     assert missing.returncode == 2 and len(missing.stderr.strip().splitlines()) == 1
     assert "egbench train ik --gripper parallel_jaw" in missing.stderr

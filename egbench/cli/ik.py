@@ -74,9 +74,12 @@ def eval_ik(
     targets: Annotated[int, typer.Option(min=1, help="held-out workspace targets")] = 200,
     seed: Annotated[int, typer.Option(help="workspace seed of the targets (training uses 0)")] = 1,
     policy: Annotated[Path | None, typer.Option(help="sac: policy file (default: the shipped one)")] = None,
+    backend: Annotated[str, typer.Option(help="score with 'kinematic' fingertips or a simulator's (mujoco)")] = (
+        "kinematic"
+    ),
 ) -> None:
     """Per-finger error (mean, median, 95th percentile, mm) and solve time of an IK solver on held-out fingertip
-    targets in the palm frame, the error measured with the gripper's kinematic model."""
+    targets in the palm frame, the error measured with the gripper's kinematic model (or in a simulator)."""
     from egbench.folders import gripper_by_name_or_folder
     from egbench.ik_eval import evaluate_ik, held_out_targets
     from egbench.registry import Registry
@@ -85,9 +88,10 @@ def eval_ik(
     registry = Registry.default()
     cls = registry.get("ik_solvers", solver)
     options = {"policy": str(policy)} if policy is not None else {}
-    result = evaluate_ik(g, cls(cls.Config(**options)), solver, held_out_targets(g, targets, seed))
+    result = evaluate_ik(g, cls(cls.Config(**options)), solver, held_out_targets(g, targets, seed), backend)
     s = result.summary()
     typer.echo(
-        f"{g.name} {solver}: {s['targets']} targets × {g.n_fingers} fingers; per-finger error mean {s['mean_mm']:.2f} "
-        f"mm, median {s['median_mm']:.2f} mm, p95 {s['p95_mm']:.2f} mm; solve {s['solve_ms']:.1f} ms per target"
+        f"{g.name} {solver} ({backend}): {s['targets']} targets × {g.n_fingers} fingers; per-finger error mean "
+        f"{s['mean_mm']:.2f} mm, median {s['median_mm']:.2f} mm, p95 {s['p95_mm']:.2f} mm; "
+        f"solve {s['solve_ms']:.1f} ms per target"
     )
