@@ -13,11 +13,10 @@ pytest.importorskip("torchrl")
 
 import gymnasium  # noqa: E402
 
-import egbench_sac  # noqa: E402, F401 (registers the environment)
 from egbench.errors import ConfigError  # noqa: E402
 from egbench.folders import gripper_by_name_or_folder  # noqa: E402
 from egbench.workspace import fingertip_workspace  # noqa: E402
-from egbench_sac.env import ENV_ID  # noqa: E402
+from egbench_sac import ENV_ID  # noqa: E402 (importing egbench_sac registers the environment)
 from egbench_sac.policy import Policy, shipped_policy_path  # noqa: E402
 
 pytestmark = pytest.mark.mujoco

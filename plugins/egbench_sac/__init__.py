@@ -4,9 +4,13 @@ Importing the package registers ``egbench/FingertipReach-v0`` with gymnasium (gy
 plugin environments from entry points; ``gymnasium.make("egbench_sac:egbench/FingertipReach-v0")`` imports it).
 """
 
-import gymnasium
+ENV_ID = "egbench/FingertipReach-v0"
+MAX_STEPS = 100  # the longest episode
 
-from egbench_sac.env import ENV_ID, MAX_STEPS
+try:  # the solver runs without gymnasium; only the environment needs it
+    import gymnasium
+except ImportError:
+    gymnasium = None
 
-if ENV_ID not in gymnasium.registry:
+if gymnasium is not None and ENV_ID not in gymnasium.registry:
     gymnasium.register(id=ENV_ID, entry_point="egbench_sac.env:FingertipReachEnv", max_episode_steps=MAX_STEPS)

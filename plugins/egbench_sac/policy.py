@@ -14,7 +14,7 @@ import numpy as np
 
 from egbench.errors import ConfigError
 from egbench.gripper import Gripper
-from egbench_sac.env import Normalisation
+from egbench_sac.normalisation import Normalisation
 
 FORMAT = "egbench-sac-policy/1"
 POLICY_DIR = Path(__file__).resolve().parent / "policies"
@@ -90,7 +90,10 @@ class Policy:
     @staticmethod
     def load(path: Path, gripper: Gripper | None = None) -> Policy:
         """The policy in ``path``; with ``gripper``, checked to be trained on that gripper folder's content."""
-        import torch
+        try:
+            import torch
+        except ImportError as exc:
+            raise ConfigError("the sac IK solver needs torch: pip install 'egbench[learning]'") from exc
 
         path = Path(path)
         name = gripper.name if gripper is not None else "NAME"

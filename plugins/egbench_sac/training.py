@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import logging
 import time
 import warnings
 from collections.abc import Callable
@@ -107,6 +108,7 @@ def train(
         from torchrl.data import LazyTensorStorage, ReplayBuffer
         from torchrl.envs import GymWrapper, RewardScaling, TransformedEnv
         from torchrl.objectives import SACLoss, SoftUpdate
+    logging.getLogger("torchrl").setLevel(logging.WARNING)  # its INFO lines would break the progress bar
 
     gripper = load_gripper(gripper)
     out = Path(out)
