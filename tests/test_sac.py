@@ -125,6 +125,8 @@ def test_training_resumes_from_its_checkpoint(short_run, tmp_path):
     more = []
     policy = train("parallel_jaw", resumed_dir, TrainConfig(frames=700), resume=True, on_epoch=more.append)
     assert [r["epoch"] for r in more] == [rows[-1]["epoch"] + 1, rows[-1]["epoch"] + 2]
+    assert more[0]["median_mm"] < 3.0  # the trained weights came back (an untrained actor misses by ~10 mm)
+    assert more[0]["alpha"] == pytest.approx(rows[-1]["alpha"], rel=0.2)
     assert policy.metadata["frames"] == 700 and policy.metadata["config"]["init_random_frames"] == 200
     with pytest.raises(ConfigError, match="--resume"):
         train("parallel_jaw", resumed_dir, config)
