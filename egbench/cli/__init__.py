@@ -14,6 +14,7 @@ from typing import Annotated
 
 import typer
 
+from egbench.cli.ik import eval_app, train_app
 from egbench.errors import EgbenchError
 
 app = typer.Typer(
@@ -203,8 +204,6 @@ def plugins() -> None:
 
 gripper_app = typer.Typer(help="Inspect grippers.", no_args_is_help=True)
 app.add_typer(gripper_app, name="gripper")
-
-from egbench.cli.ik import eval_app, train_app  # noqa: E402 (sub-apps register after the main app)
 
 app.add_typer(train_app, name="train")
 app.add_typer(eval_app, name="eval")
