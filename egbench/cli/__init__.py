@@ -14,6 +14,7 @@ from typing import Annotated
 
 import typer
 
+from egbench.cli.ik import eval_app, train_app
 from egbench.errors import EgbenchError
 
 app = typer.Typer(
@@ -226,6 +227,9 @@ def plugins() -> None:
 gripper_app = typer.Typer(help="Inspect grippers.", no_args_is_help=True)
 app.add_typer(gripper_app, name="gripper")
 
+app.add_typer(train_app, name="train")
+app.add_typer(eval_app, name="eval")
+
 
 @gripper_app.command("list")
 def gripper_list() -> None:
@@ -254,15 +258,9 @@ def gripper_list() -> None:
 
 
 def _gripper(name: str):
-    from egbench.registry import Registry
-    from egbench.runner import resolve_gripper
+    from egbench.folders import gripper_by_name_or_folder
 
-    path = Path(name)
-    if path.is_dir():  # a folder on disk, for grippers in progress
-        from egbench.gripper import Gripper
-
-        return Gripper.load(path)
-    return resolve_gripper(Registry.default(), name)
+    return gripper_by_name_or_folder(name)
 
 
 @gripper_app.command("workspace")
