@@ -120,6 +120,12 @@ class Arm:
                 break
         return best
 
+    def place(self, T_root_world: np.ndarray) -> np.ndarray:
+        """Joint values for a wrist pose the arm is teleported to: solved from home and the arm's seeds, never from
+        where it was, so a teleport does not depend on what the scene did before (and matches the reachability
+        check, which starts the same way)."""
+        return self.ik(T_root_world)[0]
+
     def follow(self, T_root_world: np.ndarray, q_previous: np.ndarray) -> np.ndarray:
         """Joint targets for the next wrist pose along a path the trial has checked: IK warm-started from the
         previous command, so consecutive targets stay on one branch."""

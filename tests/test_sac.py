@@ -197,3 +197,32 @@ def test_the_cli_trains_evaluates_and_reports_a_missing_policy_in_one_line(tmp_p
     missing = egbench("eval", "ik", "--gripper", "parallel_jaw", "--solver", "sac", "--policy", tmp_path / "no.pt")
     assert missing.returncode == 2 and len(missing.stderr.strip().splitlines()) == 1
     assert "egbench train ik --gripper parallel_jaw" in missing.stderr
+
+
+def test_on_an_arm_the_policy_also_commands_the_last_joint(tmp_path):
+    """Mounted on the UR5, the action is the actuators plus the last arm joint; the task frame is the palm's with
+    that joint at home, where the simulated fingertips turn about the joint as the arm's kinematics say."""
+    from gymnasium.utils.env_checker import check_env
+
+    from egbench_sac.solver import SacIKSolver
+    from egbench_sac.training import TrainConfig, train
+
+    env = _env("ruth", arm="ur5", max_steps=3)  # a closed loop on the arm
+    check_env(env, skip_render_check=True)
+    A = env.gripper.n_actuators
+    assert env.action_space.shape == (A + 1,)
+    env.reset(seed=0)
+    action = np.linspace(-0.6, 0.6, A + 1).astype(np.float32)
+    env.step(action)
+    command = env.normalisation.to_actuators(action)
+    predicted = env.mount.tips_in_task(env.gripper.fingertips_palm(command[None, :A]), command[None, A:])[0]
+    assert np.linalg.norm(env.tips_palm() - predicted, axis=1).max() < 1e-3
+    home = env.mount.tips_in_task(env.gripper.fingertips_palm(command[None, :A]), env.mount.extra_home[None])[0]
+    assert np.linalg.norm(predicted - home, axis=1).min() > 5e-3  # the joint really turned the hand
+    env.close()
+
+    policy = train("parallel_jaw", tmp_path / "run", TrainConfig(frames=100, init_random_frames=50), arm="ur5")
+    assert policy.metadata["arm"] == "ur5" and policy.network[-1].out_features == 2 * 2
+    solver = SacIKSolver(SacIKSolver.Config(policy=str(tmp_path / "run" / "policy.pt")))
+    with pytest.raises(ConfigError, match="floating-hand policy"):
+        solver.policy_for(gripper_by_name_or_folder("parallel_jaw"))

@@ -30,6 +30,9 @@ def train_ik(
     resume: Annotated[bool, typer.Option("--resume", help="continue the run in --out from its checkpoint")] = False,
     rrd: Annotated[Path | None, typer.Option(help="also write the error curve as rerun scalars to this .rrd")] = None,
     threads: Annotated[int, typer.Option(min=1, help="torch threads")] = 1,
+    arm: Annotated[
+        str | None, typer.Option(help="mount the hand on this arm; the policy commands its last joint too")
+    ] = None,
 ) -> None:
     """SAC (TorchRL) learns actuator commands for palm-frame fingertip targets in MuJoCo, without the kinematic
     model. Writes progress.csv (per-epoch held-out error), checkpoint.pt + replay/ (resume) and policy.pt."""
@@ -42,7 +45,7 @@ def train_ik(
 
     torch.set_num_threads(threads)
     g = gripper_by_name_or_folder(gripper)
-    out = out or Path("runs") / "sac" / g.name
+    out = out or Path("runs") / "sac" / (g.name if arm is None else f"{g.name}_on_{arm}")
     console = _console()
     progress = Progress(
         TextColumn(f"[bold]{g.name}"),
@@ -58,13 +61,19 @@ def train_ik(
         def on_epoch(row: dict) -> None:
             progress.update(task, completed=row["frames"], median=f"{row['median_mm']:.2f}", p95=f"{row['p95_mm']:.1f}")
 
-        policy = train(g, out, TrainConfig(frames=frames, seed=seed), resume=resume, rrd=rrd, on_epoch=on_epoch)
+        config = TrainConfig(frames=frames, seed=seed)
+        policy = train(g, out, config, resume=resume, rrd=rrd, on_epoch=on_epoch, arm=arm)
     m = policy.metadata
     console.print(
         f"{g.name}: {m['frames']} frames in {m['wall_s']:.0f} s; held-out median {m['held_out_median_mm']:.2f} mm, "
         f"mean {m['held_out_mean_mm']:.2f} mm per finger"
     )
-    console.print(f"policy: {out / 'policy.pt'}  (use it with ik_solvers: [{{name: sac, options: {{policy: ...}}}}])")
+    if arm is None:
+        console.print(
+            f"policy: {out / 'policy.pt'}  (use it with ik_solvers: [{{name: sac, options: {{policy: ...}}}}])"
+        )
+    else:
+        console.print(f"policy: {out / 'policy.pt'}  (commands {arm}'s last joint too: for the reach environment)")
 
 
 @eval_app.command("ik")

@@ -264,8 +264,9 @@ class MujocoScene:
 
     def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
         d = self.data
+        d.qacc_warmstart[:] = 0  # a teleport: the solver's warm start from before it would make results history-bound
         if self.arm is not None:
-            self._q_arm = self._arm_joints_for(T_palm_world)
+            self._q_arm = self.arm.place(T_palm_world @ self._T_root_palm)
             self._set_joints(self._q_arm, actuators)
             self._command_joints(self._q_arm, actuators)
             self._mj.mj_forward(self.model, d)
@@ -364,6 +365,10 @@ class MujocoScene:
     def joint_positions(self) -> np.ndarray:
         """Every movable gripper joint now, in ``Gripper.movable_joints`` order (rad or m)."""
         return self.data.qpos[self._joint_qpos].copy()
+
+    def arm_joint_positions(self) -> np.ndarray:
+        """The arm's joint values now, in ``arm.joints`` order (empty when floating)."""
+        return np.zeros(0) if self.arm is None else self.data.qpos[self._arm_qpos].copy()
 
     def loop_gaps(self) -> np.ndarray:
         """Distance between the two points of each closed loop now (m)."""

@@ -240,7 +240,7 @@ class PybulletScene:
     def set_gripper(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
         T_root = T_palm_world @ self._T_root_palm
         if self.arm is not None:
-            self._set_arm(self.arm.follow(T_root, self._q_arm))
+            self._set_arm(self.arm.place(T_root))
         else:
             self._wrist_path.teleport(T_root @ self._T_com_root)
             self._move_wrist(T_root @ self._T_com_root)

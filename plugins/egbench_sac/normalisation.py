@@ -22,10 +22,16 @@ class Normalisation:
     target_half_extent: np.ndarray  # (N, 3) m
 
     @staticmethod
-    def for_gripper(gripper: Gripper, rows: int = 4096) -> Normalisation:
+    def for_gripper(gripper: Gripper, rows: int = 4096, mount=None) -> Normalisation:
+        """Over the training workspace; with a ``WristMount`` on an arm, the commands include its last joint and
+        the targets are the workspace turned through that joint's span, in the task frame."""
         tips = fingertip_workspace(gripper, rows=rows, seed=TRAIN_WORKSPACE_SEED).tips_palm
-        lo, hi = tips.min(axis=0), tips.max(axis=0)
         low, high = gripper.actuator_ranges.T
+        if mount is not None and mount.arm is not None:
+            spans = np.linspace(mount.extra_low, mount.extra_high, 9)
+            tips = np.concatenate([mount.tips_in_task(tips, np.repeat(e[None], len(tips), axis=0)) for e in spans])
+            low, high = np.r_[low, mount.extra_low], np.r_[high, mount.extra_high]
+        lo, hi = tips.min(axis=0), tips.max(axis=0)
         return Normalisation(low, high, (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-3))
 
     def to_actuators(self, action: np.ndarray) -> np.ndarray:

@@ -57,11 +57,15 @@ class Policy:
             out = self.network(torch.as_tensor(np.asarray(observations, np.float32)))
         return torch.tanh(out[..., : out.shape[-1] // 2]).numpy().astype(float)
 
-    def actuators_for(self, gripper: Gripper, targets_palm: np.ndarray, steps: int = 3) -> np.ndarray:
-        """Actuator values for (B, N, 3) palm-frame targets: a few closed-loop policy steps from the open hand, the
-        previous command standing in for the measured joint values. → (B, A)."""
+    def actuators_for(
+        self, gripper: Gripper, targets_palm: np.ndarray, steps: int = 3, start: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Commands for (B, N, 3) task-frame targets: a few closed-loop policy steps from ``start`` (default: the
+        open hand), the previous command standing in for the measured values. → (B, A), or (B, A + E) for a
+        policy that also commands an arm's last joint."""
         targets_palm = np.asarray(targets_palm, float)
-        command = np.repeat(gripper.open_actuators[None], len(targets_palm), axis=0)
+        start = gripper.open_actuators if start is None else np.asarray(start, float)
+        command = np.repeat(start[None], len(targets_palm), axis=0)
         norm = self.normalisation
         for _ in range(steps):
             command = norm.to_actuators(self.actions(norm.observation(command, targets_palm, norm.to_action(command))))

@@ -40,7 +40,15 @@ class SacIKSolver:
             import torch
 
             torch.set_num_threads(self.config.threads)
-            self._policies[key] = Policy.load(path, gripper)
+            policy = Policy.load(path, gripper)
+            if policy.metadata.get("arm"):
+                from egbench.errors import ConfigError
+
+                raise ConfigError(
+                    f"{path} commands the last joint of {policy.metadata['arm']} too: the sac solver plans the wrist "
+                    "itself and takes a floating-hand policy (egbench train ik without --arm)"
+                )
+            self._policies[key] = policy
         return self._policies[key]
 
     def solve_actuators(self, gripper: Gripper, targets_palm: np.ndarray) -> np.ndarray:

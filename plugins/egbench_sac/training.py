@@ -26,8 +26,9 @@ from pathlib import Path
 import numpy as np
 
 from egbench.gripper import Gripper
-from egbench.ik_eval import held_out_targets, per_finger_errors
-from egbench_sac.env import FingertipReachEnv, load_gripper
+from egbench.ik_eval import HELD_OUT_SEED, held_out_targets, per_finger_errors
+from egbench_sac.env import FingertipReachEnv, load_arm, load_gripper
+from egbench_sac.mount import WristMount
 from egbench_sac.policy import Policy, actor_network
 
 CHECKPOINT = "checkpoint.pt"
@@ -85,9 +86,26 @@ def networks(obs_dim: int, act_dim: int, hidden: tuple[int, ...], mlp=None):
     return mlp, actor, qvalue
 
 
-def evaluate(policy: Policy, gripper: Gripper, targets_palm: np.ndarray, steps: int) -> np.ndarray:
-    """Per-finger errors (T, N) in m of the deterministic policy on palm-frame targets (kinematic model)."""
-    return per_finger_errors(gripper, policy.actuators_for(gripper, targets_palm, steps), targets_palm)
+def evaluate(
+    policy: Policy, gripper: Gripper, targets_palm: np.ndarray, steps: int, mount: WristMount | None = None
+) -> np.ndarray:
+    """Per-finger errors (T, N) in m of the deterministic policy on task-frame targets (kinematic model; on an arm,
+    with its kinematics for the last joint)."""
+    if mount is None or mount.arm is None:
+        return per_finger_errors(gripper, policy.actuators_for(gripper, targets_palm, steps), targets_palm)
+    start = np.r_[gripper.open_actuators, mount.extra_home]
+    commands = policy.actuators_for(gripper, targets_palm, steps, start)
+    A = gripper.n_actuators
+    tips = mount.tips_in_task(gripper.fingertips_palm(commands[:, :A]), commands[:, A:])
+    return np.linalg.norm(tips - targets_palm, axis=-1)
+
+
+def held_out_task_targets(gripper: Gripper, count: int, mount: WristMount) -> np.ndarray:
+    """Held-out workspace targets in the task frame; on an arm, each turned by a seeded last-joint angle."""
+    targets = held_out_targets(gripper, count)
+    if mount.arm is None:
+        return targets
+    return mount.tips_in_task(targets, mount.random_extra(np.random.default_rng(HELD_OUT_SEED), len(targets)))
 
 
 def train(
@@ -97,6 +115,7 @@ def train(
     resume: bool = False,
     rrd: Path | None = None,
     on_epoch: Callable[[dict], None] | None = None,
+    arm: str | None = None,
 ) -> Policy:
     import torch
 
@@ -124,13 +143,17 @@ def train(
         state = torch.load(checkpoint_path, map_location="cpu", weights_only=False)
         if state["content_hash"] != gripper.content_hash:
             raise ConfigError(f"{checkpoint_path}: trained on another version of {gripper.name}; start a new --out")
+        if state.get("arm") != arm:
+            raise ConfigError(
+                f"{checkpoint_path}: trained with arm {state.get('arm')!r}, not {arm!r}; pass the same --arm"
+            )
         config = TrainConfig(**{**state["config"], "frames": config.frames})
     frames_done = state["frames"] if state else 0
     epoch = state["epoch"] if state else 0
     wall_before = state["wall_s"] if state else 0.0
 
     def make_env(seed: int):
-        gym_env = FingertipReachEnv(gripper, max_steps=config.episode_steps, settle_s=config.settle_s)
+        gym_env = FingertipReachEnv(gripper, max_steps=config.episode_steps, settle_s=config.settle_s, arm=arm)
         env = TransformedEnv(GymWrapper(gym_env), RewardScaling(loc=0.0, scale=config.reward_scale))
         env.set_seed(seed)
         return env, gym_env.normalisation
@@ -164,7 +187,8 @@ def train(
         torch.set_rng_state(state["torch_rng"])
 
     policy = Policy(mlp, normalisation, gripper.name, gripper.content_hash, config.hidden, {})
-    targets = held_out_targets(gripper, config.eval_targets)
+    mount = WristMount(gripper, load_arm(arm))
+    targets = held_out_task_targets(gripper, config.eval_targets, mount)
     frames_per_epoch = config.episodes_per_epoch * config.episode_steps
     remaining = max(0, config.frames - frames_done)
     remaining -= remaining % frames_per_epoch
@@ -191,7 +215,7 @@ def train(
                         losses[key].backward()
                         optimisers[name].step()
                     target_update.step()
-            errors_mm = evaluate(policy, gripper, targets, config.policy_steps) * 1000
+            errors_mm = evaluate(policy, gripper, targets, config.policy_steps, mount) * 1000
             row = {
                 "epoch": epoch,
                 "frames": frames_done,
@@ -206,7 +230,7 @@ def train(
             if on_epoch:
                 on_epoch(row)
             if epoch % config.checkpoint_every == 0 or frames_done >= config.frames:
-                _save_checkpoint(out, loss, optimisers, buffer, gripper, config, frames_done, epoch, row["wall_s"])
+                _save_checkpoint(out, loss, optimisers, buffer, gripper, config, frames_done, epoch, row["wall_s"], arm)
         collector.shutdown()
     env.close()
     log.close()
@@ -221,13 +245,14 @@ def train(
         "held_out_median_mm": float(last.get("median_mm", "nan")),
         "config": {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(config).items()},
         "torch_threads": torch.get_num_threads(),
+        "arm": arm,
     }
     policy.save(out / POLICY)
     (out / "policy.json").write_text(json.dumps(policy.metadata, indent=2))
     return policy
 
 
-def _save_checkpoint(out, loss, optimisers, buffer, gripper, config, frames, epoch, wall_s) -> None:
+def _save_checkpoint(out, loss, optimisers, buffer, gripper, config, frames, epoch, wall_s, arm) -> None:
     import torch
 
     buffer.dumps(out / REPLAY)
@@ -236,6 +261,7 @@ def _save_checkpoint(out, loss, optimisers, buffer, gripper, config, frames, epo
         "optimisers": {name: opt.state_dict() for name, opt in optimisers.items()},
         "config": dataclasses.asdict(config),
         "content_hash": gripper.content_hash,
+        "arm": arm,
         "frames": frames,
         "epoch": epoch,
         "wall_s": wall_s,

@@ -289,7 +289,7 @@ class SapienScene:
             self._anchor.entity.set_pose(_pose(T_root))
             self._wrist_path.teleport(T_root)
         else:
-            self._set_arm(self.arm.follow(T_root, self._q_arm))
+            self._set_arm(self.arm.place(T_root))
         self._place_hand(T_root, actuators)
         self.command(T_palm_world, actuators)
 
