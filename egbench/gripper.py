@@ -322,6 +322,14 @@ class Gripper:
         r = self._loop_residual(q).reshape(len(q), -1, 3)
         return np.linalg.norm(r, axis=2).max(axis=1)
 
+    def loop_gaps_at(self, link_poses_world: dict[str, np.ndarray]) -> np.ndarray:
+        """Distance between the two points of each closed loop for link poses a scene reports (any frame): (L,)."""
+        gaps = []
+        for loop in self.spec.closed_loops:
+            TA, TB = link_poses_world[loop.link_a], link_poses_world[loop.link_b]
+            gaps.append(np.linalg.norm(TA[:3, :3] @ loop.point_a + TA[:3, 3] - TB[:3, :3] @ loop.point_b - TB[:3, 3]))
+        return np.array(gaps)
+
     def _loop_residual(self, q: np.ndarray) -> np.ndarray:
         frames = self._frames(q)
         parts = []

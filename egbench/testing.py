@@ -26,5 +26,5 @@ def check_scene_kinematics(
         predicted = apply(T, gripper.fingertips_palm(actuators[None])[0])
         error = np.linalg.norm(scene.fingertips_world() - predicted, axis=1).max()
         assert error < tolerance, f"{gripper.name}: fingertip {error * 1000:.3f} mm from the model at {actuators}"
-        gaps = getattr(scene, "loop_gaps", lambda: np.zeros(0))()
+        gaps = gripper.loop_gaps_at(scene.link_poses_world())
         assert np.all(gaps < loop_tolerance), f"{gripper.name}: closed-loop gap {gaps} m"

@@ -109,7 +109,7 @@ def test_ruth_palm_loop_stays_closed_at_rest_and_while_the_palm_sweeps(camera, r
     for a in lo + rng.random((3, 3)) * (hi - lo):
         scene.set_gripper(T, a)
         scene.step(0.5)
-        assert scene.loop_gaps().max() < 1e-4
+        assert ruth.loop_gaps_at(scene.link_poses_world()).max() < 1e-4
     # Both palm motors across their whole ranges, min-jerk ramps, the tendon moving too.
     start = ruth.open_actuators.copy()
     scene.set_gripper(T, start)
@@ -119,7 +119,7 @@ def test_ruth_palm_loop_stays_closed_at_rest_and_while_the_palm_sweeps(camera, r
             s = 10 * s**3 - 15 * s**4 + 6 * s**5
             scene.command(T, start + s * (target - start))
             scene.step(0.01)
-            worst = max(worst, scene.loop_gaps().max())
+            worst = max(worst, ruth.loop_gaps_at(scene.link_poses_world()).max())
         start = target
     assert worst < 1e-4  # 0.1 mm
     scene.close()

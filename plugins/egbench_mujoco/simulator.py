@@ -206,9 +206,6 @@ class MujocoScene:
         self._tip_bodies = np.array([m.body(p + f.link).id for f in g.spec.fingers])
         self._tip_offsets = np.array([f.tip for f in g.spec.fingers])
         self._gripper_bodies = {link: m.body(p + link).id for link in g.links}
-        self._loop_sites = [
-            (m.site(f"{p}loop{i}_a").id, m.site(f"{p}loop{i}_b").id) for i in range(len(g.spec.closed_loops))
-        ]
         if asset is not None:
             self._obj_body = m.body("object").id
             self._obj_qpos = m.jnt_qposadr[m.body_jntadr[self._obj_body]]
@@ -369,11 +366,6 @@ class MujocoScene:
     def arm_joint_positions(self) -> np.ndarray:
         """The arm's joint values now, in ``arm.joints`` order (empty when floating)."""
         return np.zeros(0) if self.arm is None else self.data.qpos[self._arm_qpos].copy()
-
-    def loop_gaps(self) -> np.ndarray:
-        """Distance between the two points of each closed loop now (m)."""
-        d = self.data
-        return np.array([np.linalg.norm(d.site_xpos[a] - d.site_xpos[b]) for a, b in self._loop_sites])
 
     def is_unstable(self) -> bool:
         d = self.data

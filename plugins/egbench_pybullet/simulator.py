@@ -325,14 +325,6 @@ class PybulletScene:
     def link_poses_world(self) -> dict[str, np.ndarray]:
         return {name: self._link_frame(link) for name, link in self._link_index.items()}
 
-    def loop_gaps(self) -> np.ndarray:
-        gaps = []
-        for loop in self.gripper.spec.closed_loops:
-            Ta = self._link_frame(self._link_index[loop.link_a])
-            Tb = self._link_frame(self._link_index[loop.link_b])
-            gaps.append(np.linalg.norm(Ta[:3, :3] @ loop.point_a + Ta[:3, 3] - Tb[:3, :3] @ loop.point_b - Tb[:3, 3]))
-        return np.array(gaps)
-
     def is_unstable(self) -> bool:
         position, _ = self.client.getBasePositionAndOrientation(self._object)
         speed = np.linalg.norm(self.client.getBaseVelocity(self._object)[0])

@@ -350,14 +350,6 @@ class SapienScene:
     def link_poses_world(self) -> dict[str, np.ndarray]:
         return {name: _matrix(link.entity_pose) for name, link in self._links.items()}
 
-    def loop_gaps(self) -> np.ndarray:
-        gaps = []
-        for loop in self.gripper.spec.closed_loops:
-            Ta = _matrix(self._links[loop.link_a].entity_pose)
-            Tb = _matrix(self._links[loop.link_b].entity_pose)
-            gaps.append(np.linalg.norm(Ta[:3, :3] @ loop.point_a + Ta[:3, 3] - Tb[:3, :3] @ loop.point_b - Tb[:3, 3]))
-        return np.array(gaps)
-
     def is_unstable(self) -> bool:
         state = np.concatenate(
             [self.object_pose().ravel(), _matrix(self._hand.get_root_pose()).ravel(), self._hand.get_qpos()]
