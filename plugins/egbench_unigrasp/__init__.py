@@ -1,0 +1,1 @@
+"""The UniGrasp baseline contact generator (issue 13)."""
