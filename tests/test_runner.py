@@ -141,3 +141,17 @@ def test_the_trial_timeout_is_a_run_limit_that_leaves_trial_ids_alone(tmp_path, 
     )
     assert [s.trial_id for s in default] == [s.trial_id for s in longer]
     assert "trial_timeout_s" not in default[0].protocol
+
+
+def test_one_worker_keeps_the_trial_timeout_and_rebuilds_what_a_stopped_trial_left(tmp_path, registry):
+    # trials run in this process with --workers 1; a limit far below a trial's duration stops each of them
+    short = load_suite(write_suite(tmp_path / "a.yaml", overrides={"hold_s": 1.0, "trial_timeout_s": 0.05}))
+    summary = run_suite(short, tmp_path / "out", registry, workers=1, record=False)
+    assert summary.ran == 4 and summary.errors == 4
+    assert {r["failure"] for r in ResultStore(tmp_path / "out", create=False).rows()} == {"error:timeout"}
+    # the next run with the default limit runs them again, and they give what they give in a fresh process
+    again = run_suite(load_suite(write_suite(tmp_path / "b.yaml")), tmp_path / "out", registry, workers=1, record=False)
+    assert again.ran == 4 and again.errors == 0
+    fresh = load_suite(write_suite(tmp_path / "c.yaml"))
+    assert run_suite(fresh, tmp_path / "fresh", registry, workers=1, record=False).errors == 0
+    assert _outcomes(tmp_path / "out") == _outcomes(tmp_path / "fresh")

@@ -41,6 +41,15 @@ def run(
     workers: Annotated[int | None, typer.Option(min=1, help="worker processes (default: the suite's)")] = None,
     record: Annotated[bool, typer.Option("--record/--no-record", help="write a rerun .rrd per trial")] = True,
     limit: Annotated[int | None, typer.Option(min=0, help="run at most this many unfinished trials")] = None,
+    executor: Annotated[
+        str, typer.Option(help="'local' (this process or a process pool) or 'ray' (a Ray cluster; the ray extra)")
+    ] = "local",
+    address: Annotated[
+        str | None,
+        typer.Option(
+            help="the Ray cluster to run on (ray://HOST:10001, HOST:6379 or auto); default: start a local one"
+        ),
+    ] = None,
 ) -> None:
     """Run a suite; trials already in the output directory's store are skipped."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
@@ -86,6 +95,8 @@ def run(
             on_result=on_result,
             on_start=on_start,
             limit=limit,
+            executor=executor,
+            address=address,
         )
     console.print(f"ran {summary.ran} new trials ({summary.succeeded} succeeded), skipped {summary.skipped}")
     store = ResultStore(out_dir, create=False)

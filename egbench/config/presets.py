@@ -117,8 +117,9 @@ class ProtocolSettings(Versioned):
         600.0,
         gt=0,
         le=7 * 24 * 3600,
-        description="wall-clock seconds a trial may run in a pool worker (--workers 2 or more) before its worker is "
-        "stopped and the trial stored as error:timeout (run again next time, like every error)",
+        description="wall-clock seconds a trial may run before it is stopped (its pool or Ray worker killed; with "
+        "--workers 1 a signal stops it in the process) and stored as error:timeout (run again next time, like "
+        "every error)",
     )
 
     def identity(self) -> dict[str, Any]:

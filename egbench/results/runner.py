@@ -10,6 +10,7 @@ import multiprocessing
 import os
 import platform
 import signal
+import threading
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,8 @@ from egbench.results.report import META_CONFIGURATIONS, config_hash, configurati
 from egbench.results.store import ResultStore
 from egbench.results.workers import WorkerContext, worker_init, worker_run
 from egbench.trial.types import TrialResult, TrialSpec
+
+EXECUTORS = ("local", "ray")
 
 
 @dataclasses.dataclass
@@ -83,6 +86,51 @@ def sigterm_interrupts() -> Iterator[Termination]:
         signal.signal(signal.SIGTERM, previous)
 
 
+class TrialTimedOut(BaseException):
+    """Raised into a trial running in this process when it passes ``trial_timeout_s`` (a BaseException, so the
+    trial's own ``except Exception`` does not store it as the trial's error)."""
+
+
+@contextlib.contextmanager
+def wall_clock_limit(seconds: float) -> Iterator[None]:
+    """Inside, ``TrialTimedOut`` is raised after ``seconds`` of wall-clock time (SIGALRM; the main thread of a POSIX
+    process only, elsewhere no limit). A trial inside native code is stopped when it returns to Python."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
+        yield
+        return
+
+    def expire(signum: int, frame: Any) -> None:
+        raise TrialTimedOut
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def run_in_process(
+    specs: Iterable[TrialSpec], out_dir: Path, record: bool, timeout_s: float, registry: Registry, finished: Callable
+) -> None:
+    """Run trials one after another in this process, each within ``timeout_s``; a trial stopped by the limit is
+    stored as ``error:timeout`` and the scenes it may have left half-stepped are rebuilt."""
+    context = WorkerContext(registry)
+    try:
+        for spec in specs:
+            try:
+                with wall_clock_limit(timeout_s):
+                    result = context.run(spec, out_dir, record)
+            except TrialTimedOut:
+                context.close()
+                context = WorkerContext(registry)
+                result = timeout_result(spec, timeout_s)
+            finished(result)
+    finally:
+        context.close()
+
+
 def _pool_result(spec: TrialSpec, future: cf.Future, timeout_s: float) -> TrialResult:
     """A finished pool task as a result: the trial's own, or the error that ended it."""
     from pebble import ProcessExpired
@@ -131,8 +179,22 @@ def run_suite(
     on_result: Callable[[TrialResult], None] | None = None,
     on_start: Callable[[int, int], None] | None = None,
     limit: int | None = None,
+    executor: str = "local",
+    address: str | None = None,
 ) -> RunSummary:
-    """Run every unfinished trial of a suite into ``out_dir``; finished trials are never run twice."""
+    """Run every unfinished trial of a suite into ``out_dir``; finished trials are never run twice.
+
+    ``executor``: ``local`` (this process for one worker, else a process pool) or ``ray`` (Ray tasks on the
+    cluster at ``address``, or on a local instance with ``workers`` CPUs). Either way this process is the one writer
+    of the store."""
+    if executor not in EXECUTORS:
+        raise ConfigError(f"unknown executor {executor!r}; known: {', '.join(EXECUTORS)}")
+    if executor == "ray":
+        from egbench.results.ray_executor import import_ray
+
+        import_ray()  # fail in one line before touching the store when Ray is missing
+    elif address is not None:
+        raise ConfigError("--address names a Ray cluster; it needs --executor ray")
     registry = registry or Registry.default()
     specs = expand(loaded, registry)
     ids = [s.trial_id for s in specs]
@@ -152,7 +214,7 @@ def run_suite(
         todo = todo[:limit]
     if on_start:
         on_start(summary.skipped + len(todo), summary.skipped)
-    workers = workers or loaded.suite.workers
+    timeout_s = resolve_protocol(loaded.suite.protocol, loaded.suite.overrides).trial_timeout_s
 
     def finished(result: TrialResult) -> None:
         store.add(result)
@@ -165,15 +227,22 @@ def run_suite(
             on_result(result)
 
     try:
-        if workers <= 1 or len(todo) <= 1:
-            context = WorkerContext(registry)
-            try:
-                for spec in todo:
-                    finished(context.run(spec, out_dir, record))
-            finally:
-                context.close()
+        if executor == "ray":
+            from egbench.results.ray_executor import run_on_ray
+
+            # An existing cluster is used whole unless --workers caps it; a local instance gets the suite's workers.
+            run_on_ray(
+                todo,
+                out_dir,
+                record,
+                workers or (None if address else loaded.suite.workers),
+                timeout_s,
+                finished,
+                address,
+            )
+        elif (workers := workers or loaded.suite.workers) <= 1 or len(todo) <= 1:
+            run_in_process(todo, out_dir, record, timeout_s, registry, finished)
         else:
-            timeout_s = resolve_protocol(loaded.suite.protocol, loaded.suite.overrides).trial_timeout_s
             run_in_pool(todo, out_dir, record, workers, timeout_s, finished)
     except KeyboardInterrupt:
         summary.interrupted = True

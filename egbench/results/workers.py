@@ -161,3 +161,15 @@ def worker_run(spec_json: str, out_dir: str | None, record: bool) -> TrialResult
     """One trial in a pool worker, with the context ``worker_init`` built."""
     assert _WORKER is not None
     return _WORKER.run(TrialSpec.from_json(spec_json), Path(out_dir) if out_dir else None, record)
+
+
+def ray_worker_run(spec_json: str, out_dir: str | None, record: bool) -> TrialResult:
+    """One trial as a Ray task; the worker process builds its context on its first trial and keeps it (Ray reuses
+    worker processes, so scenes are reused across its trials as in the pool)."""
+    global _WORKER
+    if _WORKER is None:
+        import atexit
+
+        _WORKER = WorkerContext()
+        atexit.register(_WORKER.close)
+    return worker_run(spec_json, out_dir, record)
