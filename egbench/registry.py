@@ -27,6 +27,54 @@ GROUPS: dict[str, str] = {
 # The distribution that usually provides a plugin, for the "is it installed?" hint.
 _KNOWN_DISTRIBUTIONS = {"pybullet": "egbench-pybullet", "sapien": "egbench-sapien", "pssn": "egbench-pssn"}
 
+# The extra of egbench (pyproject's optional-dependencies) that provides each top-level import a plugin may lack.
+EXTRA_MODULES: dict[str, tuple[str, ...]] = {
+    "mujoco": ("mujoco",),
+    "pybullet": ("pybullet", "pybullet_data"),
+    "sapien": ("sapien",),
+    "learning": ("torch", "torchrl", "tensordict", "gymnasium"),
+    "ray": ("ray",),
+}
+_EXTRA_OF_MODULE = {module: extra for extra, modules in EXTRA_MODULES.items() for module in modules}
+
+# The extra each built-in plugin needs, also where it imports it only when used (a simulator's first scene, a
+# policy's first solve), so that ``egbench plugins`` names it before a trial fails.
+BUILTIN_EXTRAS: dict[tuple[str, str], str] = {
+    ("simulators", "mujoco"): "mujoco",
+    ("simulators", "pybullet"): "pybullet",
+    ("simulators", "sapien"): "sapien",
+    ("object_sets", "pybullet_data"): "pybullet",
+    ("ik_solvers", "sac"): "learning",
+    ("contact_generators", "efficientgrasp"): "learning",
+}
+
+
+def install_hint(extra: str) -> str:
+    return f"pip install 'egbench[{extra}]'"
+
+
+def extra_for_import_error(exc: BaseException | None) -> str | None:
+    """The extra that provides the module a ``ModuleNotFoundError`` (or its cause) names, if egbench has one."""
+    while exc is not None:
+        if isinstance(exc, ModuleNotFoundError) and exc.name:
+            return _EXTRA_OF_MODULE.get(exc.name.split(".")[0])
+        exc = exc.__cause__
+    return None
+
+
+def _missing_modules(extra: str) -> list[str]:
+    import importlib.util
+
+    missing = []
+    for module in EXTRA_MODULES[extra]:
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):  # a module set to None in sys.modules, a broken package
+            found = False
+        if not found:
+            missing.append(module)
+    return missing
+
 
 @dataclasses.dataclass(frozen=True)
 class PluginInfo:
@@ -105,15 +153,33 @@ class Registry:
         try:
             obj = ep.load()
         except Exception as exc:
+            extra = extra_for_import_error(exc)
+            hint = f" (it needs the {extra} extra: {install_hint(extra)})" if extra else ""
             raise PluginLoadError(
                 f"{kind} plugin {name!r} ({info.distribution} {info.version}, {ep.value}) failed to load: "
-                f"{type(exc).__name__}: {exc}"
+                f"{type(exc).__name__}: {exc}{hint}"
             ) from exc
         _validate(kind, name, info, obj)
         self._loaded[key] = obj
         return obj
 
+    def missing_extra(self, kind: str, name: str) -> str | None:
+        """The extra of egbench a plugin needs and this environment lacks: for a built-in plugin from its known
+        needs, for any plugin from the import its loading failed on."""
+        extra = BUILTIN_EXTRAS.get((kind, name))
+        if extra is not None and self.info(kind, name).distribution == "egbench" and _missing_modules(extra):
+            return extra
+        try:
+            self.get(kind, name)
+        except PluginLoadError as exc:
+            return extra_for_import_error(exc)
+        return None
+
     def load_status(self, kind: str, name: str) -> str:
+        extra = self.missing_extra(kind, name)
+        if extra is not None:
+            missing = ", ".join(_missing_modules(extra))
+            return f"needs the {extra} extra ({missing} missing): {install_hint(extra)}"
         try:
             self.get(kind, name)
         except PluginLoadError as exc:

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install everything egbench needs on a fresh Debian 12 machine: off-screen GL for MuJoCo (EGL, with OSMesa as a
 # fallback) and Vulkan for SAPIEN (lavapipe), then the Python packages (torch pinned to the CPU build 2.13.0 via the
-# `learning` extra) into a virtual environment, .venv: Debian's python3 is externally managed (PEP 668) and refuses
+# `learning` extra; every extra: `all`) into a virtual environment, .venv: Debian's python3 is externally managed (PEP 668) and refuses
 # pip installs into it. EGBENCH_PYTHON names the interpreter the environment is made from (default python3),
 # EGBENCH_VENV its folder (default .venv). The environment sees the interpreter's own packages
 # (--system-site-packages), so what that interpreter already has is not downloaded again.
@@ -52,7 +52,7 @@ if ! "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1; then
 fi
 [ -x "$VENV/bin/python" ] || "$PYTHON" -m venv --system-site-packages "$VENV"
 "$VENV/bin/python" -m pip install -q --upgrade pip
-"$VENV/bin/python" -m pip install -q -e '.[dev,learning]'
+"$VENV/bin/python" -m pip install -q -e '.[dev,all]'
 # rerun's CLI asks about analytics on first use; keep CI logs and offline machines quiet.
 "$VENV/bin/rerun" analytics disable >/dev/null 2>&1 || true
 echo "egbench installed in $VENV: $("$VENV/bin/python" -c 'import egbench; print(egbench.__version__)')"

@@ -150,3 +150,53 @@ def test_every_core_package_ships():
     listed = set(tomllib.loads((repo / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(repo).parts) for p in (repo / "egbench").rglob("__init__.py")}
     assert found <= listed, sorted(found - listed)
+
+
+def test_engines_and_heavy_parts_are_extras_that_all_and_the_install_script_cover():
+    import tomllib
+    from pathlib import Path
+
+    from egbench.registry import BUILTIN_EXTRAS, EXTRA_MODULES
+
+    repo = Path(__file__).resolve().parents[1]
+    project = tomllib.loads((repo / "pyproject.toml").read_text())["project"]
+    extras = project["optional-dependencies"]
+    core = " ".join(project["dependencies"])
+    assert set(EXTRA_MODULES) | set(BUILTIN_EXTRAS.values()) <= set(extras) - {"all", "dev"}
+    assert extras["all"] == [f"egbench[{','.join(sorted(EXTRA_MODULES, key=list(extras).index))}]"]
+    for heavy in ("mujoco", "pybullet", "sapien", "torch", "ray"):
+        assert heavy not in core
+    assert "-e '.[dev,all]'" in (repo / "scripts" / "install.sh").read_text()
+
+
+def test_plugins_name_the_extra_they_lack():
+    # mujoco and torch as if not installed: their plugins say which extra brings them; the others still load
+    code = (
+        "import sys\n"
+        "sys.modules['mujoco'] = None; sys.modules['torch'] = None\n"
+        "from egbench.registry import Registry\n"
+        "r = Registry.default()\n"
+        "for kind, name in [('simulators', 'mujoco'), ('ik_solvers', 'sac'), ('simulators', 'pybullet'),"
+        " ('contact_generators', 'random')]:\n"
+        "    print(r.load_status(kind, name))\n"
+    )
+    assert _fresh_python(code).splitlines() == [
+        "needs the mujoco extra (mujoco missing): pip install 'egbench[mujoco]'",
+        "needs the learning extra (torch missing): pip install 'egbench[learning]'",
+        "ok",
+        "ok",
+    ]
+
+
+def test_a_plugin_failing_on_a_missing_engine_names_its_extra():
+    from egbench.registry import extra_for_import_error
+
+    try:
+        import mujoco_that_is_not_there  # noqa: F401
+    except ModuleNotFoundError as exc:
+        assert extra_for_import_error(exc) is None
+    exc = ModuleNotFoundError("No module named 'sapien.core'", name="sapien.core")
+    assert extra_for_import_error(exc) == "sapien"
+    wrapped = RuntimeError("plugin failed")
+    wrapped.__cause__ = ModuleNotFoundError("No module named 'torchrl'", name="torchrl")
+    assert extra_for_import_error(wrapped) == "learning"
