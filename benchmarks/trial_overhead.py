@@ -315,7 +315,10 @@ def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, floa
 
 # --- driver -------------------------------------------------------------------------------------------------
 def pick_specs(gripper: str, n: int, warmup: int) -> tuple[list[TrialSpec], list[TrialSpec]]:
-    specs = [s for s in expand(load_suite(SUITE), Registry.default()) if s.gripper == gripper]
+    # MuJoCo trials only: the bare script is MuJoCo (the quickstart also runs PyBullet and SAPIEN).
+    specs = [
+        s for s in expand(load_suite(SUITE), Registry.default()) if s.gripper == gripper and s.simulator == "mujoco"
+    ]
     if not specs:
         sys.exit(f"no quickstart trial uses gripper {gripper!r}")
     # run_suite's order: trials that share a scene run together.
@@ -338,6 +341,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--gripper", default="barrett_bh8_280", help="quickstart gripper (default barrett_bh8_280)")
     parser.add_argument("--warmup", type=int, default=1, help="untimed trials first (imports, GL start-up)")
     args = parser.parse_args(argv)
+    if args.trials < 1:
+        parser.error("--trials must be at least 1")
 
     timed, warm = pick_specs(args.gripper, args.trials, args.warmup)
     ctx = WorkerContext(Registry.default())

@@ -25,7 +25,8 @@ def run_benchmark(name: str, *args, cwd: Path = REPO) -> str:
 
 
 def test_trial_overhead():
-    out = run_benchmark("trial_overhead.py", "--trials", 1, "--warmup", 0, "--gripper", "parallel_jaw")
+    # one warm-up trial: it is a MuJoCo trial too, whatever else the quickstart runs
+    out = run_benchmark("trial_overhead.py", "--trials", 1, "--warmup", 1, "--gripper", "parallel_jaw")
     assert "bare replay reproduces the trajectory" in out
 
 
