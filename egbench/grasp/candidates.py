@@ -3,6 +3,8 @@ dataset generator, so both draw candidates the same way)."""
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from egbench.hands.gripper import Gripper
@@ -31,12 +33,14 @@ def candidate_tuples(
         keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
     idx = idx[keep]
     if signature_tolerance is not None and len(idx):
-        idx = idx[workspace_index(gripper).signature_distance(points[idx]) <= signature_tolerance]
+        distance = workspace_index(gripper).signature_distance(points[idx], within=signature_tolerance)
+        idx = idx[distance <= signature_tolerance]
     return idx
 
 
+@lru_cache(maxsize=32)
 def gripper_span(gripper: Gripper) -> float:
-    """Largest distance between two fingertips anywhere in the workspace."""
+    """Largest distance between two fingertips anywhere in the workspace (computed once per gripper)."""
     tips = workspace_index(gripper).tips_palm
     d = np.linalg.norm(tips[:, :, None] - tips[:, None, :], axis=-1)
     return float(d.max())

@@ -217,15 +217,18 @@ class WristPlanner:
         cfg = self.config
         index = workspace_index(gripper, cfg.workspace_rows)
         candidates = align_to_workspace(gripper, index, contacts.points, contacts.normals, n_world, cfg.neighbours)
+        # The clearance of every candidate in one batched pass (the same rule as ``penalty``, per candidate).
+        penalties = hand_clearance_penalties(
+            gripper,
+            np.stack([c.T_palm_world for c in candidates]),
+            cloud.points,
+            index.actuators[np.array([c.row for c in candidates])],
+            cfg.palm_clearance,
+            cfg.table_clearance,
+        )
         aligned = [
-            (
-                float(c.fit + cfg.normal_weight * c.misfit)
-                + self.penalty(gripper, c.T_palm_world, cloud, index.actuators[c.row]),
-                c.order,
-                c.row,
-                c.T_palm_world,
-            )
-            for c in candidates
+            (float(c.fit + cfg.normal_weight * c.misfit) + float(p), c.order, c.row, c.T_palm_world)
+            for c, p in zip(candidates, penalties, strict=True)
         ]
         aligned.sort(key=lambda c: c[0])
         return aligned

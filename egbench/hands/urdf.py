@@ -15,7 +15,7 @@ from xml.parsers import expat
 import numpy as np
 
 from egbench.errors import ConfigError
-from egbench.geometry import axis_angle_matrices, make_transform, rpy_matrix
+from egbench.geometry import make_transform, rpy_matrix
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,6 +116,9 @@ def _parse_with_lines(path: Path) -> tuple[ET.Element, dict[ET.Element, int]]:
     return builder.close(), lines
 
 
+_EYE3 = np.eye(3)
+
+
 @dataclasses.dataclass
 class UrdfTree:
     path: Path
@@ -201,19 +204,35 @@ class UrdfTree:
                 shapes.append((link.get("name"), shape.tag, size, numbers.origin(col), mesh_file))
         return UrdfTree(path, links, order, roots[0], shapes)
 
+    @cached_property
+    def _motion_terms(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per revolute joint the cross-product matrix K of its axis and K @ K (Rodrigues' formula's terms)."""
+        terms = {}
+        for j in self.joints:
+            if j.kind not in ("fixed", "prismatic"):
+                kx, ky, kz = j.axis
+                K = np.array([[0, -kz, ky], [kz, 0, -kx], [-ky, kx, 0]])
+                terms[j.name] = (K, K @ K)
+        return terms
+
     def frames(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """Link frames in the root frame for movable-joint values (B, M) in ``movable_joints`` order."""
-        B, column = len(q), self._column
-        frames = {self.root_link: np.broadcast_to(np.eye(4), (B, 4, 4))}
+        B, column, terms = len(q), self._column, self._motion_terms
+        identity = np.zeros((B, 4, 4))
+        identity[:, [0, 1, 2, 3], [0, 1, 2, 3]] = 1.0
+        frames = {self.root_link: identity}
         for j in self.joints:
             T = frames[j.parent] @ j.T_origin
             if j.kind != "fixed":
                 value = q[:, column[j.name]]
-                motion = np.broadcast_to(np.eye(4), (B, 4, 4)).copy()
+                motion = identity.copy()
                 if j.kind == "prismatic":
                     motion[:, :3, 3] = value[:, None] * j.axis
-                else:
-                    motion[:, :3, :3] = axis_angle_matrices(j.axis, value)
+                else:  # axis_angle_matrices with the axis terms computed once
+                    K, KK = terms[j.name]
+                    s = np.sin(value)[:, None, None]
+                    c = np.cos(value)[:, None, None]
+                    motion[:, :3, :3] = _EYE3 + s * K + (1 - c) * KK
                 T = T @ motion
             frames[j.child] = T
         return frames

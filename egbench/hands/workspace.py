@@ -29,12 +29,17 @@ class WorkspaceIndex:
         """(..., N, 3) → (..., P) pairwise distances in the index's pair order."""
         return np.stack([np.linalg.norm(points[..., i, :] - points[..., j, :], axis=-1) for i, j in self.pairs], -1)
 
-    def signature_distance(self, points: np.ndarray) -> np.ndarray:
-        """Distance from each set's signature to the nearest row, over every finger assignment: (K, N, 3) → (K,)."""
+    def signature_distance(self, points: np.ndarray, within: float | None = None) -> np.ndarray:
+        """Distance from each set's signature to the nearest row, over every finger assignment: (K, N, 3) → (K,).
+        With ``within``, distances beyond it come back as inf (the tree search stops early there)."""
         n = points.shape[-2]
         best = np.full(points.shape[0], np.inf)
+        signature = self.signature(points)  # one set's pairs in another finger order: the same distances permuted
+        column = {pair: k for k, pair in enumerate(self.pairs)}
+        bound = np.inf if within is None else within * (1 + 1e-9) + 1e-12
         for perm in itertools.permutations(range(n)):
-            d, _ = self.tree.query(self.signature(points[:, list(perm)]), k=1)
+            permuted = [column[tuple(sorted((perm[i], perm[j])))] for i, j in self.pairs]
+            d, _ = self.tree.query(signature[:, permuted], k=1, distance_upper_bound=bound)
             best = np.minimum(best, d)
         return best
 

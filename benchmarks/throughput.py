@@ -1,0 +1,148 @@
+"""Suite throughput: trials per second of a quickstart-like suite (recordings off), per executor and worker count,
+optionally side by side with another checkout of egbench (the same suite, the same seeds, one run after another).
+
+    python benchmarks/throughput.py [--simulator mujoco] [--workers 1 2] [--executor local ray]
+                                    [--objects 3] [--trials-per-object 2] [--baseline DIR]
+
+Each run is a fresh interpreter running ``run_suite`` into an empty directory, timed from before ``run_suite`` to
+its return (worker start-up included, interpreter start-up not). Printed per run: trials, successes, wall time,
+trials/s; per checkout and executor the 1→W scaling efficiency (trials/s with W workers / (W × with 1)); with
+``--baseline`` the after/before ratio of trials/s and whether the two checkouts stored the same outcomes (with the
+number of successes of each, since an optimisation that changes outcomes must not lower the success rate).
+The load average is printed with every figure: on a shared machine, compare only figures of one invocation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+RUN = r"""
+import json, sys, time
+from pathlib import Path
+from egbench.config.suite import load_suite
+from egbench.results.runner import run_suite
+from egbench.results.store import ResultStore
+suite, out, workers, executor = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+kwargs = {} if executor == "local" else {"executor": executor}
+t0 = time.perf_counter()
+summary = run_suite(load_suite(suite), out, workers=workers, record=False, **kwargs)
+wall = time.perf_counter() - t0
+store = ResultStore(out, create=False)
+rows = list(store.rows())
+store.close()
+outcomes = {r["trial_id"]: [r["success"], r["failure"], r["gqs"]] for r in rows}
+phases = {}
+for r in rows:
+    for k, v in json.loads(r["payload_json"]).get("timings_s", {}).items():
+        phases[k] = phases.get(k, 0.0) + v
+print(json.dumps({"wall": wall, "ran": summary.ran, "ok": summary.succeeded, "errors": summary.errors,
+                  "outcomes": outcomes, "phases": phases}))
+"""
+
+
+def load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def run_once(checkout: Path, suite: Path, out: Path, workers: int, executor: str) -> dict:
+    env = {**os.environ, "PYTHONPATH": f"{checkout}{os.pathsep}{checkout / 'plugins'}", "OMP_NUM_THREADS": "1"}
+    proc = subprocess.run(
+        [sys.executable, "-c", RUN, str(suite), str(out), str(workers), executor],
+        env=env,
+        capture_output=True,
+        text=True,
+        cwd=checkout,
+    )
+    if proc.returncode != 0:
+        sys.exit(f"{checkout}: run failed:\n{proc.stderr[-3000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--simulator", default="mujoco")
+    parser.add_argument("--grippers", nargs="+", default=["barrett_bh8_280", "parallel_jaw"])
+    parser.add_argument("--objects", type=int, default=3, help="primitives (plus the pybullet_data duck)")
+    parser.add_argument("--trials-per-object", type=int, default=2)
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--executor", nargs="+", default=["local"], choices=["local", "ray"])
+    parser.add_argument("--baseline", type=Path, help="another egbench checkout to run side by side (before)")
+    args = parser.parse_args(argv)
+
+    suite = {
+        "name": "throughput",
+        "seed": 0,
+        "simulators": [args.simulator],
+        "grippers": args.grippers,
+        "generators": ["random"],
+        "ik_solvers": ["analytic"],
+        "object_sets": [
+            {"name": "primitives", "count": args.objects},
+            {"name": "pybullet_data", "include": ["duck"]},
+        ],
+        "trials_per_object": args.trials_per_object,
+        "protocol": "efficientgrasp-v2",
+    }
+    checkouts = {"after": ROOT} if args.baseline is None else {"before": args.baseline.resolve(), "after": ROOT}
+    results: dict[tuple[str, str, int], dict] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "throughput.yaml"
+        path.write_text(yaml.safe_dump(suite, sort_keys=False))
+        print(
+            f"suite: {args.simulator}, {', '.join(args.grippers)}, random + analytic, efficientgrasp-v2, "
+            f"{args.objects} primitives + duck × {args.trials_per_object} trials, recordings off"
+        )
+        print(
+            f"{'checkout':<8} {'executor':<8} {'workers':>7} {'trials':>6} {'ok':>4} {'wall s':>8} "
+            f"{'trials/s':>9}  load average (1, 5, 15 min)"
+        )
+        for executor in args.executor:
+            for workers in args.workers:
+                for name, checkout in checkouts.items():  # before and after back to back, for each setting
+                    out = Path(tmp) / f"{name}-{executor}-{workers}"
+                    r = run_once(checkout, path, out, workers, executor)
+                    results[name, executor, workers] = r
+                    rate = r["ran"] / r["wall"]
+                    total = sum(r["phases"].values()) or 1.0
+                    shares = ", ".join(f"{k} {v / total:.0%}" for k, v in r["phases"].items())
+                    print(
+                        f"{name:<8} {executor:<8} {workers:>7} {r['ran']:>6} {r['ok']:>4} {r['wall']:>8.1f} "
+                        f"{rate:>9.2f}  {load()}  [{shares}; {total / max(1, r['ran']):.2f} s/trial in phases]"
+                        + (f"  ERRORS {r['errors']}" if r["errors"] else "")
+                    )
+    print()
+    for name in checkouts:
+        for executor in args.executor:
+            one = results.get((name, executor, 1))
+            for workers in args.workers:
+                if one is None or workers == 1:
+                    continue
+                many = results[name, executor, workers]
+                eff = (many["ran"] / many["wall"]) / (workers * one["ran"] / one["wall"])
+                print(f"scaling {name} {executor} 1→{workers} workers: {eff:.0%} efficiency")
+    if args.baseline is not None:
+        for (name, executor, workers), after in results.items():
+            if name != "after":
+                continue
+            before = results["before", executor, workers]
+            ratio = (after["ran"] / after["wall"]) / (before["ran"] / before["wall"])
+            same = before["outcomes"] == after["outcomes"]
+            print(
+                f"{executor} {workers} workers: after/before trials/s = {ratio:.2f}; outcomes "
+                f"{'identical' if same else 'DIFFER'} (successes before {before['ok']}, after {after['ok']})"
+            )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
