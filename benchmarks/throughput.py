@@ -40,7 +40,8 @@ wall = time.perf_counter() - t0
 store = ResultStore(out, create=False)
 rows = list(store.rows())
 store.close()
-outcomes = {r["trial_id"]: [r["success"], r["failure"], r["gqs"]] for r in rows}
+key = ("simulator", "gripper", "object_set", "object_name", "trial_index")  # the same trial, whatever its options
+outcomes = {"/".join(str(r[k]) for k in key): [r["success"], r["failure"], r["gqs"]] for r in rows}
 phases = {}
 for r in rows:
     for k, v in json.loads(r["payload_json"]).get("timings_s", {}).items():
@@ -77,6 +78,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--executor", nargs="+", default=["local"], choices=["local", "ray"])
     parser.add_argument("--baseline", type=Path, help="another egbench checkout to run side by side (before)")
+    parser.add_argument(
+        "--batched-ik", action="store_true", help="this checkout's analytic IK with batched: true (the baseline as is)"
+    )
     args = parser.parse_args(argv)
 
     suite = {
@@ -93,11 +97,20 @@ def main(argv: list[str] | None = None) -> int:
         "trials_per_object": args.trials_per_object,
         "protocol": "efficientgrasp-v2",
     }
+    if args.batched_ik:
+        print("after: the analytic IK with batched: true")
     checkouts = {"after": ROOT} if args.baseline is None else {"before": args.baseline.resolve(), "after": ROOT}
     results: dict[tuple[str, str, int], dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "throughput.yaml"
-        path.write_text(yaml.safe_dump(suite, sort_keys=False))
+        paths = {}
+        for name in checkouts:
+            paths[name] = Path(tmp) / f"{name}.yaml"
+            ik = (
+                {"name": "analytic", "options": {"batched": True}}
+                if args.batched_ik and name == "after"
+                else "analytic"
+            )
+            paths[name].write_text(yaml.safe_dump({**suite, "ik_solvers": [ik]}, sort_keys=False))
         print(
             f"suite: {args.simulator}, {', '.join(args.grippers)}, random + analytic, efficientgrasp-v2, "
             f"{args.objects} primitives + duck × {args.trials_per_object} trials, recordings off"
@@ -110,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
             for workers in args.workers:
                 for name, checkout in checkouts.items():  # before and after back to back, for each setting
                     out = Path(tmp) / f"{name}-{executor}-{workers}"
-                    r = run_once(checkout, path, out, workers, executor)
+                    r = run_once(checkout, paths[name], out, workers, executor)
                     results[name, executor, workers] = r
                     rate = r["ran"] / r["wall"]
                     total = sum(r["phases"].values()) or 1.0

@@ -45,13 +45,16 @@ from egbench.interfaces import ContactSet, GraspPlan, ObjectCloud
 # actuate(target (N, 3), outward normals (N, 3), plane normal (3,), workspace row, aligned T_palm_world)
 #   -> (T_palm_world, actuators)
 Actuate = Callable[[np.ndarray, np.ndarray, np.ndarray, int, np.ndarray], tuple[np.ndarray, np.ndarray]]
+# actuate_many: the same for K candidates at once, each argument stacked: (K, N, 3), (K, N, 3), (K, 3), (K,),
+#   (K, 4, 4) -> ((K, 4, 4), (K, A))
+ActuateMany = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
 class PlanSettings(Versioned):
     """What decides a plan and whether it is reachable; the IK solver plugins' ``Config``s extend it. Fields in
     ``ADDED`` are dumped only when set (a suite without them keeps its trial ids)."""
 
-    ADDED: ClassVar[tuple[str, ...]] = ("rigid_candidates",)
+    ADDED: ClassVar[tuple[str, ...]] = ("rigid_candidates", "batched")
     model_config = ConfigDict(extra="forbid", frozen=True)
     workspace_rows: int = Field(4096, ge=16)
     neighbours: int = Field(24, ge=1, description="workspace rows aligned per finger assignment")
@@ -71,6 +74,54 @@ class PlanSettings(Versioned):
         description="let the aligned workspace rows, unrefined, compete with the refined plans: every set the "
         "dataset's labels call reachable (at a tolerance within this one) is then reachable",
     )
+    batched: bool = Field(
+        False,
+        description="plan every attempted contact set at once: all their candidates refined together by one "
+        "batched Levenberg-Marquardt (batched_least_squares) instead of one scipy solve each; several times "
+        "faster, and its plans differ slightly from the default's",
+    )
+
+
+def batched_least_squares(
+    residuals, X0: np.ndarray, lower: np.ndarray, upper: np.ndarray, iterations: int = 40
+) -> np.ndarray:
+    """K bounded least-squares problems solved together by Levenberg-Marquardt with projected steps:
+    ``residuals(X (M, P), problem (M,)) -> (M, R)`` evaluates rows of any problems at once, so one iteration of all
+    K problems (a forward-difference Jacobian and a trial step) costs two batched evaluations, not K × (P + 2).
+    Bounds ``lower``/``upper`` are (K, P) or (P,). Deterministic; → (K, P)."""
+    K, P = X0.shape
+    lower, upper = np.broadcast_to(lower, (K, P)), np.broadcast_to(upper, (K, P))
+    X = np.clip(X0, lower, upper)
+    F = residuals(X, np.arange(K))
+    cost = np.sum(F**2, axis=1)
+    lam = np.full(K, 1e-3)
+    active = np.ones(K, bool)
+    eye = np.eye(P)
+    for _ in range(iterations):
+        a = np.flatnonzero(active)
+        if len(a) == 0:
+            break
+        x = X[a]
+        h = np.where(x + 1e-6 > upper[a], -1e-6, 1e-6)  # step inwards at an upper bound, as bounded_least_squares
+        probes = x[:, None, :] + h[:, :, None] * eye  # (k, P, P)
+        Fp = residuals(probes.reshape(-1, P), np.repeat(a, P)).reshape(len(a), P, -1)
+        J = (Fp - F[a][:, None, :]) / h[:, :, None]  # (k, P, R): row p is ∂F/∂x_p
+        A = np.einsum("kpr,kqr->kpq", J, J)
+        g = np.einsum("kpr,kr->kp", J, F[a])
+        damping = lam[a][:, None] * np.maximum(np.diagonal(A, axis1=1, axis2=2), 1e-12)
+        step = -np.linalg.solve(A + damping[:, :, None] * eye, g[:, :, None])[..., 0]
+        x_new = np.clip(x + step, lower[a], upper[a])
+        F_new = residuals(x_new, a)
+        cost_new = np.sum(F_new**2, axis=1)
+        better = cost_new < cost[a]
+        moved = np.abs(x_new - x).max(axis=1)
+        gain = np.where(better, cost[a] - cost_new, 0.0)
+        X[a[better]], F[a[better]], cost[a[better]] = x_new[better], F_new[better], cost_new[better]
+        lam[a] = np.where(better, lam[a] / 3, lam[a] * 4)
+        # done: a step that no longer moves, or no longer lowers the cost by a relative 1e-10, or hopeless damping
+        done = (moved < 1e-10) | (better & (gain <= 1e-10 * np.maximum(cost[a], 1e-20))) | (lam[a] > 1e10)
+        active[a[done]] = False
+    return X
 
 
 def bounded_least_squares(residuals_batch, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int = 60):
@@ -138,6 +189,42 @@ class WristPlanner:
                 best = rigid
         assert best is not None
         return self._as_plan(gripper, best, contacts, start)
+
+    def plan_many(
+        self, gripper: Gripper, sets: list[ContactSet], cloud: ObjectCloud, actuate_many: ActuateMany
+    ) -> list[GraspPlan]:
+        """``plan`` for several contact sets, the ``refine`` best aligned candidates of every set turned into wrist
+        poses and actuators by one ``actuate_many`` call; each set's best judged by the same rule."""
+        start = time.perf_counter()
+        cfg = self.config
+        jobs = []  # (set index, order, row, T0, n_world)
+        normals = []
+        for i, contacts in enumerate(sets):
+            n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
+            normals.append(n_world)
+            for _, order, row, T0 in self.aligned_candidates(gripper, contacts, cloud, n_world)[: cfg.refine]:
+                jobs.append((i, order, row, T0, n_world))
+        T, a = actuate_many(
+            np.stack([sets[i].points[order] for i, order, *_ in jobs]),
+            np.stack([sets[i].normals[order] for i, order, *_ in jobs]),
+            np.stack([job[4] for job in jobs]),
+            np.array([job[2] for job in jobs]),
+            np.stack([job[3] for job in jobs]),
+        )
+        best: list[Candidate | None] = [None] * len(sets)
+        for k, (i, order, row, _, _) in enumerate(jobs):
+            candidate = self.assess(gripper, order, row, T[k], a[k], sets[i], cloud.points)
+            if best[i] is None or candidate.key < best[i].key:
+                best[i] = candidate
+        plans = []
+        for i, contacts in enumerate(sets):
+            if cfg.rigid_candidates:
+                rigid = self.rigid_candidate(gripper, contacts, cloud.points, normals[i])
+                if best[i] is None or rigid.key < best[i].key:
+                    best[i] = rigid
+            assert best[i] is not None
+            plans.append(self._as_plan(gripper, best[i], contacts, start))
+        return plans
 
     def rigid_candidate(
         self,

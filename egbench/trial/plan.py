@@ -56,8 +56,11 @@ def plan_grasp(
     the plan with the smallest residual. The flag says whether the arm reaches the returned plan."""
     wanted = settings.executed_top_k if settings.executed_set == "best_gqs" and score is not None else 1
     tried, reached = [], []
-    for contact_set in sets[: settings.ik_attempts]:
-        plan = ik.solve(gripper, contact_set, cloud)
+    attempts = sets[: settings.ik_attempts]
+    # A solver may plan the attempts together (``solve_many``, e.g. the analytic IK's ``batched``); else one by one.
+    solve_many = getattr(ik, "solve_many", None)
+    plans = solve_many(gripper, attempts, cloud) if solve_many else (ik.solve(gripper, c, cloud) for c in attempts)
+    for contact_set, plan in zip(attempts, plans, strict=False):
         if plan.reachable:
             if arm_reaches(arm, gripper, plan, settings):
                 reached.append((contact_set, plan))

@@ -5,11 +5,13 @@ the per-finger residual; past ``tolerance`` it is marked unreachable.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from egbench.geometry import make_transform
-from egbench.grasp.planning import PlanSettings, WristPlanner, bounded_least_squares
+from egbench.grasp.planning import PlanSettings, WristPlanner, batched_least_squares, bounded_least_squares
 from egbench.hands.gripper import Gripper
 from egbench.hands.workspace import workspace_index
 from egbench.interfaces import ContactSet, GraspPlan, ObjectCloud
@@ -34,6 +36,18 @@ class AnalyticIKSolver:
 
         return self.planner.plan(gripper, contacts, cloud, refine)
 
+    def solve_many(self, gripper: Gripper, sets: list[ContactSet], cloud: ObjectCloud) -> Iterable[GraspPlan]:
+        """Plans for contact sets, in order. With ``batched`` all at once (one batched refinement); else one by one,
+        lazily, so a caller that stops at the first reachable plan pays for no more."""
+        if not self.config.batched:
+            return (self.solve(gripper, contacts, cloud) for contacts in sets)
+        actuators = workspace_index(gripper, self.config.workspace_rows).actuators
+
+        def refine_many(targets, outwards, n_worlds, rows, T0s):
+            return self._refine_many(gripper, targets, outwards, n_worlds, T0s, actuators[rows])
+
+        return self.planner.plan_many(gripper, sets, cloud, refine_many)
+
     def solve_actuators(self, gripper: Gripper, targets_palm: np.ndarray) -> np.ndarray:
         """Actuator values whose fingertips (kinematic model) reach palm-frame targets (N, 3), the wrist fixed: the
         nearest workspace row refined by bounded least squares. → (A,)"""
@@ -46,6 +60,31 @@ class AnalyticIKSolver:
             return (gripper.fingertips_palm(X) - targets_palm).reshape(len(X), -1)
 
         return bounded_least_squares(residuals_batch, index.actuators[row], lo, hi)
+
+    def _refine_many(self, gripper: Gripper, targets, outwards, n_worlds, T0s, a0s):
+        """``_refine``'s problem for K candidates at once, by ``batched_least_squares``: → ((K, 4, 4), (K, A))."""
+        lo, hi = gripper.actuator_ranges.T
+        w, wn = self.config.approach_weight, self.config.normal_weight
+        approach_palm = gripper.approach_palm
+
+        def residuals(X: np.ndarray, k: np.ndarray) -> np.ndarray:
+            R = Rotation.from_rotvec(X[:, :3]).as_matrix()
+            tips_palm, pads_palm = gripper.fingertip_frames_palm(X[:, 6:])
+            tips = np.einsum("bij,bnj->bni", R, tips_palm) + X[:, None, 3:6]
+            pads = np.einsum("bij,bnj->bni", R, pads_palm)
+            facing = R @ approach_palm + n_worlds[k]
+            return np.concatenate(
+                [(tips - targets[k]).reshape(len(X), -1), wn * (pads + outwards[k]).reshape(len(X), -1), w * facing],
+                axis=1,
+            )
+
+        x0 = np.concatenate([Rotation.from_matrix(T0s[:, :3, :3]).as_rotvec(), T0s[:, :3, 3], a0s], axis=1)
+        big = np.full(6, np.inf)
+        x = batched_least_squares(residuals, x0, np.r_[-big, lo], np.r_[big, hi])
+        T = np.tile(np.eye(4), (len(x), 1, 1))
+        T[:, :3, :3] = Rotation.from_rotvec(x[:, :3]).as_matrix()
+        T[:, :3, 3] = x[:, 3:6]
+        return T, x[:, 6:]
 
     def _refine(self, gripper: Gripper, target, outward, n_world, T0, a0):
         lo, hi = gripper.actuator_ranges.T

@@ -1,0 +1,76 @@
+"""The analytic IK's batched planning (``batched: true``): one Levenberg-Marquardt over every candidate of every
+attempted set reaches what the one-solve-per-candidate default reaches, on real gripper kinematics and meshes."""
+
+import functools
+
+import numpy as np
+import pytest
+
+from egbench.geometry import apply
+from egbench.grasp.planning import batched_least_squares
+from egbench.grasp.pointcloud import sample_surface
+from egbench.interfaces import ContactSet, ObjectCloud
+
+
+@functools.cache
+def _gripper(name: str):
+    from egbench.hands.folders import resolve_gripper
+    from egbench.registry import Registry
+
+    return resolve_gripper(Registry.default(), name)
+
+
+def test_batched_least_squares_reaches_known_fingertips_within_the_actuator_ranges():
+    gripper = _gripper("barrett_bh8_280")
+    lo, hi = gripper.actuator_ranges.T
+    rng = np.random.default_rng(0)
+    truth = lo + (hi - lo) * rng.uniform(0.1, 0.9, size=(12, len(lo)))
+    targets = gripper.fingertips_palm(truth)
+    start = np.clip(truth + rng.normal(0, 0.3, truth.shape), lo, hi)
+
+    def residuals(X, k):
+        return (gripper.fingertips_palm(X) - targets[k]).reshape(len(X), -1)
+
+    x = batched_least_squares(residuals, start, lo, hi)
+    assert np.all(x >= lo) and np.all(x <= hi)
+    error = np.linalg.norm(gripper.fingertips_palm(x) - targets, axis=-1).max(axis=1)
+    assert np.all(error < 1e-4), error  # each of the 12 problems solved, though they were solved together
+
+
+def _sphere_cloud(radius: float):
+    from egbench.objects.primitives import PrimitiveObjectSet, PrimitivesConfig
+
+    config = PrimitivesConfig(count=1, shapes=["sphere"], min_size=2 * radius, max_size=2 * radius)
+    asset = PrimitiveObjectSet(config, seed=0).load("sphere_000")
+    T = np.eye(4)
+    T[2, 3] = radius
+    points, normals = sample_surface(asset.vertices, asset.faces, 2048, np.random.default_rng(0))
+    return ObjectCloud(apply(T, points), normals), T
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "parallel_jaw", "four_finger"])
+def test_batched_plans_reach_what_one_by_one_plans_reach(name):
+    from egbench_analytic.solver import AnalyticConfig, AnalyticIKSolver
+
+    gripper = _gripper(name)
+    cloud, T = _sphere_cloud(0.035)
+    n = gripper.n_fingers
+    sets = []
+    for latitude, turn in [(0, 0), (20, 15), (-15, 40), (35, 70), (0, 100)]:
+        lat, yaw = np.deg2rad(latitude), np.deg2rad(turn + np.arange(n) * 360 / n)
+        normals = np.stack([np.cos(lat) * np.cos(yaw), np.cos(lat) * np.sin(yaw), np.full(n, np.sin(lat))], axis=1)
+        sets.append(ContactSet(apply(T, 0.035 * normals), normals, 1.0))
+    one_by_one = list(AnalyticIKSolver().solve_many(gripper, sets, cloud))
+    batched = AnalyticIKSolver(AnalyticConfig(batched=True)).solve_many(gripper, sets, cloud)
+    assert [p.reachable for p in batched] == [p.reachable for p in one_by_one]
+    assert any(p.reachable for p in batched)
+    for a, b in zip(one_by_one, batched, strict=True):
+        if a.reachable:  # the same plan quality where the default reaches, within a millimetre per finger
+            assert b.residual_per_finger.max() <= a.residual_per_finger.max() + 1e-3
+
+
+def test_batched_is_left_out_of_the_dump_while_off_so_trial_ids_stay():
+    from egbench_analytic.solver import AnalyticConfig
+
+    assert "batched" not in AnalyticConfig().model_dump()
+    assert AnalyticConfig(batched=True).model_dump()["batched"] is True
