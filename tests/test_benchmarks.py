@@ -55,3 +55,15 @@ def test_efficientgrasp_inference(tmp_path):
     assert generate.returncode == 0, generate.stderr[-3000:]
     out = run_benchmark("efficientgrasp.py", "--data", data, "--split", "train")
     assert "peak RSS growth" in out
+
+
+def test_throughput():
+    out = run_benchmark(
+        "throughput.py", "--grippers", "parallel_jaw", "--objects", 1, "--trials-per-object", 1, "--workers", 1
+    )
+    assert "trials/s" in out and "ERRORS" not in out
+
+
+def test_planning_rate():
+    out = run_benchmark("planning_rate.py", "--grippers", "parallel_jaw", "--views", 1, "--sets", 2)
+    assert "batched" in out and "sets/s" in out

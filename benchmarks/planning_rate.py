@@ -1,0 +1,76 @@
+"""Planning rate: contact sets planned per second (the analytic IK: alignment, refinement, judging), one process,
+one BLAS thread, for the default one-solve-per-candidate IK and ``batched: true`` side by side.
+
+    python benchmarks/planning_rate.py [--grippers barrett_bh8_280 parallel_jaw] [--views 4] [--sets 16]
+
+The sets are the random generator's best ``--sets`` on ``--views`` quickstart observations in MuJoCo (the first
+trials of every other quickstart object), as a trial's IK gets them. Printed per gripper and mode: sets/s, how many
+plans are reachable, the median of each plan's largest per-finger residual, and the load average.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
+import numpy as np
+
+from egbench.config.presets import ProtocolSettings
+from egbench.config.suite import expand, load_suite
+from egbench.registry import Registry
+from egbench.results.workers import WorkerContext
+from egbench.trial.observe import settle_and_observe
+
+SUITE = Path(__file__).resolve().parents[1] / "suites" / "quickstart.yaml"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--grippers", nargs="+", default=["barrett_bh8_280", "parallel_jaw"])
+    parser.add_argument("--views", type=int, default=4)
+    parser.add_argument("--sets", type=int, default=16)
+    args = parser.parse_args(argv)
+    registry = Registry.default()
+    ctx = WorkerContext(registry)
+    specs = [s for s in expand(load_suite(SUITE), registry) if s.simulator == "mujoco"]
+    for name in args.grippers:
+        mine = [s for s in specs if s.gripper == name][::4][: args.views]
+        if not mine:
+            sys.exit(f"no quickstart trial uses gripper {name!r}")
+        observed = []
+        for spec in mine:
+            gripper, asset = ctx.gripper(spec), ctx.asset(spec)
+            settings = ProtocolSettings.model_validate(spec.protocol)
+            cloud, _ = settle_and_observe(ctx.scene(spec, gripper), asset, settings, spec.seed, {})
+            sets = ctx.plugin("contact_generators", "random", {}).propose(cloud, gripper, np.random.default_rng(0))
+            observed.append((gripper, cloud, sets[: args.sets]))
+        for batched in (False, True):
+            ik = ctx.plugin("ik_solvers", "analytic", {"batched": True} if batched else {})
+            gripper, cloud, sets = observed[0]
+            list(ik.solve_many(gripper, sets[:2], cloud))  # warm-up: workspace index, caches
+            n, elapsed, reachable, residual = 0, 0.0, 0, []
+            for gripper, cloud, sets in observed:
+                t0 = time.perf_counter()
+                plans = list(ik.solve_many(gripper, sets, cloud))
+                elapsed += time.perf_counter() - t0
+                n += len(plans)
+                reachable += sum(p.reachable for p in plans)
+                residual += [1000 * float(p.residual_per_finger.max()) for p in plans]
+            print(
+                f"{name:<16} {'batched' if batched else 'default':<8} {n:>4} sets  {n / elapsed:7.1f} sets/s  "
+                f"reachable {reachable:>3}  median largest residual {np.median(residual):5.2f} mm  "
+                f"load {' '.join(f'{x:.2f}' for x in os.getloadavg())}"
+            )
+    ctx.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
