@@ -67,3 +67,7 @@ def test_throughput():
 def test_planning_rate():
     out = run_benchmark("planning_rate.py", "--grippers", "parallel_jaw", "--views", 1, "--sets", 2)
     assert "batched" in out and "sets/s" in out
+
+
+def test_store_rate():
+    assert "results/s" in run_benchmark("store_rate.py", "--results", 20)

@@ -2,6 +2,7 @@
 attempted set reaches what the one-solve-per-candidate default reaches, on real gripper kinematics and meshes."""
 
 import functools
+import math
 
 import numpy as np
 import pytest
@@ -74,3 +75,29 @@ def test_batched_is_left_out_of_the_dump_while_off_so_trial_ids_stay():
 
     assert "batched" not in AnalyticConfig().model_dump()
     assert AnalyticConfig(batched=True).model_dump()["batched"] is True
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "four_finger"])
+def test_matched_finger_assignment_aligns_neighbours_rows_not_neighbours_times_n_factorial(name):
+    from egbench.grasp.reach import align_to_workspace, contact_plane_normal
+    from egbench.hands.workspace import workspace_index
+    from egbench_analytic.solver import AnalyticConfig, AnalyticIKSolver
+
+    gripper = _gripper(name)
+    cloud, T = _sphere_cloud(0.035)
+    n = gripper.n_fingers
+    sets = []
+    for latitude, turn in [(0, 0), (20, 15), (-15, 40), (35, 70)]:
+        lat, yaw = np.deg2rad(latitude), np.deg2rad(turn + np.arange(n) * 360 / n)
+        normals = np.stack([np.cos(lat) * np.cos(yaw), np.cos(lat) * np.sin(yaw), np.full(n, np.sin(lat))], axis=1)
+        sets.append(ContactSet(apply(T, 0.035 * normals), normals, 1.0))
+    index = workspace_index(gripper)
+    n_world = contact_plane_normal(sets[0].points, cloud.points.mean(axis=0))
+    every = align_to_workspace(gripper, index, sets[0].points, sets[0].normals, n_world, 24)
+    matched = align_to_workspace(gripper, index, sets[0].points, sets[0].normals, n_world, 24, assignment="matching")
+    assert len(every) == 24 * math.factorial(n) and len(matched) == 24
+    assert all(sorted(a.order) == list(range(n)) for a in matched)  # each a true assignment of contacts to fingers
+    default = list(AnalyticIKSolver().solve_many(gripper, sets, cloud))
+    fast = list(AnalyticIKSolver(AnalyticConfig(assignment="matching")).solve_many(gripper, sets, cloud))
+    # what the exhaustive search reaches, the matching reaches too (on these symmetric sets)
+    assert [p.reachable for p in fast] == [p.reachable for p in default] and any(p.reachable for p in fast)

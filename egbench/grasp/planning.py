@@ -23,7 +23,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import numpy as np
 from pydantic import ConfigDict, Field
@@ -54,7 +54,7 @@ class PlanSettings(Versioned):
     """What decides a plan and whether it is reachable; the IK solver plugins' ``Config``s extend it. Fields in
     ``ADDED`` are dumped only when set (a suite without them keeps its trial ids)."""
 
-    ADDED: ClassVar[tuple[str, ...]] = ("rigid_candidates", "batched")
+    ADDED: ClassVar[tuple[str, ...]] = ("rigid_candidates", "batched", "assignment")
     model_config = ConfigDict(extra="forbid", frozen=True)
     workspace_rows: int = Field(4096, ge=16)
     neighbours: int = Field(24, ge=1, description="workspace rows aligned per finger assignment")
@@ -73,6 +73,12 @@ class PlanSettings(Versioned):
         False,
         description="let the aligned workspace rows, unrefined, compete with the refined plans: every set the "
         "dataset's labels call reachable (at a tolerance within this one) is then reachable",
+    )
+    assignment: Literal["permutations", "matching"] = Field(
+        "permutations",
+        description="how contacts are assigned to fingers: 'permutations' tries all N! ('neighbours' rows each); "
+        "'matching' takes the 'neighbours' rows nearest in sorted signature, each with the one assignment a "
+        "linear-sum matching of per-finger distance profiles gives (grows as N³, not N!; its plans can differ)",
     )
     batched: bool = Field(
         False,
@@ -242,7 +248,9 @@ class WristPlanner:
         cfg = self.config
         index = workspace_index(gripper, cfg.workspace_rows)
         k = cfg.neighbours if neighbours is None else min(neighbours, cfg.neighbours)
-        aligned = align_to_workspace(gripper, index, contacts.points, contacts.normals, n_world, k)
+        aligned = align_to_workspace(
+            gripper, index, contacts.points, contacts.normals, n_world, k, assignment=cfg.assignment
+        )
         fit = np.array([c.fit for c in aligned])
         rows = np.array([c.row for c in aligned])
         T = np.stack([c.T_palm_world for c in aligned])
@@ -303,7 +311,9 @@ class WristPlanner:
         """Workspace rows rigidly aligned to the contacts, best first: (score, finger order, row, T_palm_world)."""
         cfg = self.config
         index = workspace_index(gripper, cfg.workspace_rows)
-        candidates = align_to_workspace(gripper, index, contacts.points, contacts.normals, n_world, cfg.neighbours)
+        candidates = align_to_workspace(
+            gripper, index, contacts.points, contacts.normals, n_world, cfg.neighbours, assignment=cfg.assignment
+        )
         # The clearance of every candidate in one batched pass (the same rule as ``penalty``, per candidate).
         penalties = hand_clearance_penalties(
             gripper,

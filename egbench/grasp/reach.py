@@ -60,30 +60,64 @@ def align_to_workspace(
     n_world: np.ndarray,
     neighbours: int,
     palm_weight: float = PALM_WEIGHT,
+    assignment: str = "permutations",
 ) -> list[Alignment]:
-    """For every assignment of contacts to fingers, the ``neighbours`` rows nearest in signature, each aligned by
-    Kabsch with a virtual palm point on the contact-plane normal (which also fixes the free rotation of two-finger
-    sets), weighted ``palm_weight`` against each fingertip's 1."""
+    """Workspace rows aligned to the contacts by Kabsch with a virtual palm point on the contact-plane normal (which
+    also fixes the free rotation of two-finger sets), weighted ``palm_weight`` against each fingertip's 1.
+
+    ``assignment``: ``permutations``: for every assignment of contacts to fingers (N! of them), the ``neighbours``
+    rows nearest in signature; ``matching``: the ``neighbours`` rows nearest in sorted signature (whatever the
+    assignment), each with the one assignment that matches every finger's distances to the others with a contact's
+    (a linear-sum assignment, O(N³) per row): ``neighbours`` candidates in all, not ``neighbours`` × N!."""
+    tips = index.tips_palm
+    k = min(neighbours, len(tips))
+    if assignment == "matching":
+        _, rows = index.sorted_tree.query(np.sort(index.signature(points)), k=k)
+        rows = np.atleast_1d(rows)
+        orders = [matched_order(tips[r], points) for r in rows]
+        return _aligned(gripper, index, points, outward_normals, n_world, rows, np.array(orders), palm_weight)
+    out = []
+    for perm in itertools.permutations(range(gripper.n_fingers)):
+        target = points[list(perm)]
+        _, rows = index.tree.query(index.signature(target), k=k)
+        rows = np.atleast_1d(rows)
+        orders = np.broadcast_to(np.array(perm), (len(rows), len(perm)))
+        out += _aligned(gripper, index, points, outward_normals, n_world, rows, orders, palm_weight)
+    return out
+
+
+def matched_order(tips: np.ndarray, points: np.ndarray) -> list[int]:
+    """The assignment of contacts to fingers (finger i → contact order[i]) whose per-point sorted distances to the
+    others agree best: a linear-sum assignment on (N, N) costs, ties broken by index (deterministic)."""
+    from scipy.optimize import linear_sum_assignment
+
+    def profile(p: np.ndarray) -> np.ndarray:
+        d = np.linalg.norm(p[:, None] - p[None], axis=-1)
+        return np.sort(d, axis=1)[:, 1:]  # each point's distances to the others, nearest first
+
+    cost = np.linalg.norm(profile(tips)[:, None] - profile(points)[None], axis=-1)
+    fingers, contacts = linear_sum_assignment(cost)
+    order = np.empty(len(tips), int)
+    order[fingers] = contacts
+    return order.tolist()
+
+
+def _aligned(gripper, index, points, outward_normals, n_world, rows, orders, palm_weight) -> list[Alignment]:
+    """Rows (K,) aligned each to the contacts in its order (K, N), as ``align_to_workspace`` describes."""
     tips, pads = index.tips_palm, index.pads_palm
     n = gripper.n_fingers
     weights = np.r_[np.ones(n), palm_weight]
-    out = []
-    for perm in itertools.permutations(range(n)):
-        order = list(perm)
-        target, outward = points[order], outward_normals[order]
-        _, rows = index.tree.query(index.signature(target), k=min(neighbours, len(tips)))
-        rows = np.atleast_1d(rows)
-        heights = tips[rows].mean(axis=1) @ gripper.approach_palm
-        source = np.concatenate([tips[rows], np.zeros((len(rows), 1, 3))], axis=1)
-        palm_goal = target.mean(axis=0) + heights[:, None] * n_world
-        goal = np.concatenate([np.broadcast_to(target, (len(rows), n, 3)), palm_goal[:, None]], axis=1)
-        T = kabsch(source, goal, weights)
-        R = T[:, :3, :3]
-        aligned = np.einsum("kij,knj->kni", R, tips[rows]) + T[:, None, :3, 3]
-        fit = np.linalg.norm(aligned - target, axis=-1).max(axis=1)
-        misfit = np.linalg.norm(np.einsum("kij,knj->kni", R, pads[rows]) + outward, axis=-1).mean(axis=1)
-        out += [Alignment(order, int(r), T[k], float(fit[k]), float(misfit[k])) for k, r in enumerate(rows)]
-    return out
+    target, outward = points[orders], outward_normals[orders]  # (K, N, 3)
+    heights = tips[rows].mean(axis=1) @ gripper.approach_palm
+    source = np.concatenate([tips[rows], np.zeros((len(rows), 1, 3))], axis=1)
+    palm_goal = target.mean(axis=1) + heights[:, None] * n_world
+    goal = np.concatenate([target, palm_goal[:, None]], axis=1)
+    T = kabsch(source, goal, weights)
+    R = T[:, :3, :3]
+    aligned = np.einsum("kij,knj->kni", R, tips[rows]) + T[:, None, :3, 3]
+    fit = np.linalg.norm(aligned - target, axis=-1).max(axis=1)
+    misfit = np.linalg.norm(np.einsum("kij,knj->kni", R, pads[rows]) + outward, axis=-1).mean(axis=1)
+    return [Alignment(orders[i].tolist(), int(r), T[i], float(fit[i]), float(misfit[i])) for i, r in enumerate(rows)]
 
 
 def hand_clearance_penalty(

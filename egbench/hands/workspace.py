@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import os
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +24,13 @@ class WorkspaceIndex:
     actuators: np.ndarray  # (L, A)
     pairs: list[tuple[int, int]]
     tree: object  # scipy.spatial.cKDTree over (L, P) signatures
+
+    @cached_property
+    def sorted_tree(self) -> object:
+        """A KD-tree over each row's signature sorted: rows near a contact set whatever the finger assignment."""
+        from scipy.spatial import cKDTree
+
+        return cKDTree(np.sort(self.signature(self.tips_palm), axis=1))
 
     def signature(self, points: np.ndarray) -> np.ndarray:
         """(..., N, 3) → (..., P) pairwise distances in the index's pair order."""
