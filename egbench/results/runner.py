@@ -231,15 +231,9 @@ def run_suite(
             from egbench.results.ray_executor import run_on_ray
 
             # An existing cluster is used whole unless --workers caps it; a local instance gets the suite's workers.
-            run_on_ray(
-                todo,
-                out_dir,
-                record,
-                workers or (None if address else loaded.suite.workers),
-                timeout_s,
-                finished,
-                address,
-            )
+            if todo:  # nothing to run: no cluster to start or reach
+                limit_workers = workers or (None if address else loaded.suite.workers)
+                run_on_ray(todo, out_dir, record, limit_workers, timeout_s, finished, address)
         elif (workers := workers or loaded.suite.workers) <= 1 or len(todo) <= 1:
             run_in_process(todo, out_dir, record, timeout_s, registry, finished)
         else:
