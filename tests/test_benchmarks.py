@@ -25,7 +25,8 @@ def run_benchmark(name: str, *args, cwd: Path = REPO) -> str:
 
 
 def test_trial_overhead():
-    out = run_benchmark("trial_overhead.py", "--trials", 1, "--warmup", 0, "--gripper", "parallel_jaw")
+    # one warm-up trial: it is a MuJoCo trial too, whatever else the quickstart runs
+    out = run_benchmark("trial_overhead.py", "--trials", 1, "--warmup", 1, "--gripper", "parallel_jaw")
     assert "bare replay reproduces the trajectory" in out
 
 
@@ -54,3 +55,19 @@ def test_efficientgrasp_inference(tmp_path):
     assert generate.returncode == 0, generate.stderr[-3000:]
     out = run_benchmark("efficientgrasp.py", "--data", data, "--split", "train")
     assert "peak RSS growth" in out
+
+
+def test_throughput():
+    out = run_benchmark(
+        "throughput.py", "--grippers", "parallel_jaw", "--objects", 1, "--trials-per-object", 1, "--workers", 1
+    )
+    assert "trials/s" in out and "ERRORS" not in out
+
+
+def test_planning_rate():
+    out = run_benchmark("planning_rate.py", "--grippers", "parallel_jaw", "--views", 1, "--sets", 2)
+    assert "batched" in out and "sets/s" in out
+
+
+def test_store_rate():
+    assert "results/s" in run_benchmark("store_rate.py", "--results", 20)
