@@ -121,6 +121,25 @@ class ProtocolSettings(Versioned):
         "stopped and the trial stored as error:timeout (run again next time, like every error)",
     )
 
+    propose_timeout_s: float = Field(
+        120.0,
+        gt=0,
+        le=7 * 24 * 3600,
+        description="wall-clock seconds one contact generator `propose` call may take; past it the call is "
+        "interrupted and the trial stored as generator_timeout (a run limit: run again next time, like an error)",
+    )
+    solve_timeout_s: float = Field(
+        60.0,
+        gt=0,
+        le=7 * 24 * 3600,
+        description="wall-clock seconds one IK solver `solve` call may take (each ranked set is one call); past it "
+        "the trial is stored as solver_timeout (a run limit, as propose_timeout_s)",
+    )
+
+    def run_limits(self) -> dict[str, Any]:
+        """The ``RUN_LIMITS`` settings, as JSON: they travel with a trial to its worker, outside its id."""
+        return self.model_dump(mode="json", include=set(RUN_LIMITS))
+
     def identity(self) -> dict[str, Any]:
         """The settings that decide what a trial gives, as JSON: a trial's spec and so its id. Limits on how a trial
         is run (``RUN_LIMITS``) are left out: raising one keeps every finished trial and its id."""
@@ -129,7 +148,10 @@ class ProtocolSettings(Versioned):
 
 # Settings that bound how a trial is run, not what it gives: a trial that finishes within them gives the same result
 # whatever they are, and one that does not is an error, which is never kept as finished.
-RUN_LIMITS = frozenset({"trial_timeout_s"})
+# The per-call budgets are limits too: a plugin that answers within its budget gives the same trial whatever the
+# budget, and a call past it is stored as generator_timeout / solver_timeout, which, like an error, is not kept as
+# finished (RERUN_FAILURES): the next run tries it again, under whatever budget it then has.
+RUN_LIMITS = frozenset({"trial_timeout_s", "propose_timeout_s", "solve_timeout_s"})
 
 
 PRESETS: dict[str, dict[str, Any]] = {

@@ -221,7 +221,8 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
         raise ConfigError("\n".join(errors))
 
     try:
-        protocol = resolve_protocol(suite.protocol, suite.overrides).identity()
+        settings = resolve_protocol(suite.protocol, suite.overrides)
+        protocol, run_limits = settings.identity(), settings.run_limits()
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc, loaded.source, loaded.positions, prefix=("overrides",))) from exc
 
@@ -296,6 +297,7 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
                                     seed=derive_seed(suite.seed, set_name, obj, t),
                                     suite_seed=suite.seed,
                                     protocol=protocol,
+                                    run_limits=run_limits,
                                     plugin_options=json.loads(json.dumps(plugin_options, sort_keys=True)),
                                 )
                             )

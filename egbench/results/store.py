@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from egbench.errors import StoreError
-from egbench.trial.types import TrialResult, TrialSpec
+from egbench.trial.types import RERUN_FAILURES, TrialResult, TrialSpec
 
 SCHEMA_VERSION = 1
 RESULT_VERSION = 1
@@ -167,8 +167,13 @@ class ResultStore:
 
     def finished_ids(self) -> set[str]:
         """Trials with an outcome. Trials that ended in an error (a bug, a missing library, a broken folder) are
-        not finished: the next run of the suite tries them again and replaces their row."""
-        rows = self._db.execute("SELECT trial_id FROM trials WHERE failure IS NULL OR failure NOT LIKE 'error:%'")
+        not finished, nor are those that ran past a call budget (``RERUN_FAILURES``): the next run of the suite tries
+        them again and replaces their row."""
+        rerun = ", ".join(f"'{f}'" for f in RERUN_FAILURES)
+        rows = self._db.execute(
+            "SELECT trial_id FROM trials WHERE failure IS NULL OR "
+            f"(failure NOT LIKE 'error:%' AND failure NOT IN ({rerun}))"
+        )
         return {row[0] for row in rows}
 
     def add(self, result: TrialResult) -> None:

@@ -102,7 +102,7 @@ class WorkerContext:
     def run(self, spec: TrialSpec, out_dir: Path | None, record: bool) -> TrialResult:
         from egbench.trial.protocol import run_trial
 
-        settings = ProtocolSettings.model_validate(spec.protocol)
+        settings = ProtocolSettings.model_validate({**spec.protocol, **spec.run_limits})
         result: dict[str, Any] = {"timings_s": {}}
         backend: dict[str, Any] = {}
         gripper = asset = None

@@ -12,6 +12,8 @@ from egbench.geometry import interpolate_poses, invert
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.interfaces import ContactSet, GraspPlan, IKSolver, ObjectCloud
+from egbench.trial.budget import call_budget
+from egbench.trial.checks import check_plan
 
 
 def wrist_path(plan: GraspPlan, settings: ProtocolSettings) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -53,11 +55,16 @@ def plan_grasp(
 ) -> tuple[ContactSet, GraspPlan, bool]:
     """The plan the protocol's ``executed_set`` chooses among the best-ranked sets that the hand and the arm reach
     (``first_reachable``: the first; ``best_gqs``: the best by ``score`` of the first ``executed_top_k``); else
-    the plan with the smallest residual. The flag says whether the arm reaches the returned plan."""
+    the plan with the smallest residual. The flag says whether the arm reaches the returned plan.
+
+    Each ``solve`` call has ``solve_timeout_s`` (``CallTimeout`` past it) and its plan is checked
+    (``InvalidPluginOutput``, egbench.trial.checks)."""
     wanted = settings.executed_top_k if settings.executed_set == "best_gqs" and score is not None else 1
     tried, reached = [], []
     for contact_set in sets[: settings.ik_attempts]:
-        plan = ik.solve(gripper, contact_set, cloud)
+        with call_budget(settings.solve_timeout_s):
+            answer = ik.solve(gripper, contact_set, cloud)
+        plan = check_plan(answer, gripper)
         if plan.reachable:
             if arm_reaches(arm, gripper, plan, settings):
                 reached.append((contact_set, plan))

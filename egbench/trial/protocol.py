@@ -17,6 +17,8 @@ from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.interfaces import ContactGenerator, ContactSet, IKSolver, Scene
 from egbench.objects.asset import ObjectAsset
+from egbench.trial.budget import CallTimeout, call_budget
+from egbench.trial.checks import InvalidPluginOutput, check_contact_sets
 from egbench.trial.execute import execute
 from egbench.trial.judge import judge
 from egbench.trial.observe import settle_and_observe
@@ -48,8 +50,19 @@ def run_trial(
     out.update(cloud=cloud, object_pose=T_object_world, observed_at_s=scene.time)
     if len(cloud.points) == 0:
         return {**out, "failure": FailureReason.GENERATOR_EMPTY, "detail": "object not visible to the camera"}
-    with timed(timings, "propose"):
-        sets = generator.propose(cloud, gripper, plugin_rng)
+    try:
+        with timed(timings, "propose"), call_budget(settings.propose_timeout_s):
+            proposed = generator.propose(cloud, gripper, plugin_rng)
+        sets = check_contact_sets(proposed, gripper)
+    except CallTimeout as exc:
+        detail = f"contact generator {spec.generator!r}: propose {exc} (propose_timeout_s)"
+        return {**out, "failure": FailureReason.GENERATOR_TIMEOUT, "detail": detail}
+    except InvalidPluginOutput as exc:
+        return {
+            **out,
+            "failure": FailureReason.GENERATOR_INVALID,
+            "detail": f"contact generator {spec.generator!r}: {exc}",
+        }
     out["sets"] = sets
     if not sets:
         return {**out, "failure": FailureReason.GENERATOR_EMPTY}
@@ -60,8 +73,14 @@ def run_trial(
     def set_score(contact_set: ContactSet) -> float:
         return float(gqs(contact_set.points[None], contact_set.normals[None], centre, scale)[0])
 
-    with timed(timings, "ik"):
-        contact_set, plan, arm_ok = plan_grasp(sets, gripper, ik, cloud, settings, arm, set_score)
+    try:
+        with timed(timings, "ik"):
+            contact_set, plan, arm_ok = plan_grasp(sets, gripper, ik, cloud, settings, arm, set_score)
+    except CallTimeout as exc:
+        detail = f"IK solver {spec.ik_solver!r}: solve {exc} (solve_timeout_s)"
+        return {**out, "failure": FailureReason.SOLVER_TIMEOUT, "detail": detail}
+    except InvalidPluginOutput as exc:
+        return {**out, "failure": FailureReason.SOLVER_INVALID, "detail": f"IK solver {spec.ik_solver!r}: {exc}"}
     set_gqs = set_score(contact_set)
     out.update(executed=contact_set, plan=plan, proposed_gqs=set_gqs, generator_score=contact_set.score)
     out["ik_residual_mm"] = float(plan.residual_per_finger.mean() * 1000)

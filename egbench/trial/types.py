@@ -14,6 +14,10 @@ from typing import Any
 
 import numpy as np
 
+# Failures that depend on how a trial was run (its wall-clock budgets), not only on what it is: like errors, they are
+# not kept as finished, and the next run of the suite tries them again.
+RERUN_FAILURES = ("generator_timeout", "solver_timeout")
+
 
 class FailureReason(enum.StrEnum):
     """The closed set of reasons a trial fails (``error:<type>`` carries an exception class name)."""
@@ -24,6 +28,12 @@ class FailureReason(enum.StrEnum):
     SLIPPED = "slipped"
     SIM_UNSTABLE = "sim_unstable"
     GENERATOR_EMPTY = "generator_empty"
+    # A plugin's output broke its interface (egbench.trial.checks) or a call ran past its budget
+    # (propose_timeout_s, solve_timeout_s); the detail names the plugin and what was wrong.
+    GENERATOR_INVALID = "generator_invalid"
+    SOLVER_INVALID = "solver_invalid"
+    GENERATOR_TIMEOUT = "generator_timeout"
+    SOLVER_TIMEOUT = "solver_timeout"
 
     @staticmethod
     def error(exc: BaseException) -> str:
@@ -63,13 +73,17 @@ class TrialSpec:
     suite_seed: int
     protocol: dict[str, Any]
     plugin_options: dict[str, dict[str, Any]]
+    # How the trial is run, not what it gives (``ProtocolSettings.run_limits``): carried to the worker, not in the id.
+    run_limits: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     @property
     def trial_id(self) -> str:
-        """Stable, filename-safe id: the coordinates plus a short hash of everything else."""
+        """Stable, filename-safe id: the coordinates plus a short hash of everything else but the run limits."""
         import hashlib
 
-        digest = hashlib.sha256(self.canonical_json().encode()).hexdigest()[:10]
+        identity = dataclasses.asdict(self)
+        identity.pop("run_limits")
+        digest = hashlib.sha256(json.dumps(identity, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:10]
         obj = self.object_name.replace("/", "-")
         return (
             f"{self.simulator}.{self.gripper}.{self.generator}.{self.ik_solver}."
