@@ -41,20 +41,28 @@ def run(
     workers: Annotated[int | None, typer.Option(min=1, help="worker processes (default: the suite's)")] = None,
     record: Annotated[bool, typer.Option("--record/--no-record", help="write a rerun .rrd per trial")] = True,
     limit: Annotated[int | None, typer.Option(min=0, help="run at most this many unfinished trials")] = None,
+    fresh: Annotated[
+        bool, typer.Option("--fresh", help="start a clean store: the output directory is moved aside, not deleted")
+    ] = False,
 ) -> None:
-    """Run a suite; trials already in the output directory's store are skipped."""
+    """Run a suite; trials already in the output directory's store are skipped, unless their plugins changed."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from egbench.config.suite import load_suite
+    from egbench.config.suite import expand, load_suite
     from egbench.registry import Registry
     from egbench.results.report import last_run_rows, notes, render_table, summarise
     from egbench.results.runner import run_suite, sigterm_interrupts
-    from egbench.results.store import ResultStore
+    from egbench.results.store import ResultStore, move_aside
 
     loaded = load_suite(suite)
     out_dir = loaded.output_dir(out)
     registry = Registry.default()
     console = _console()
+    if fresh:
+        expand(loaded, registry)  # a suite that does not validate moves nothing
+        moved = move_aside(out_dir)
+        if moved is not None:
+            console.print(f"--fresh: moved the previous results to {moved}", markup=False, highlight=False)
     progress = Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
@@ -86,14 +94,16 @@ def run(
             on_result=on_result,
             on_start=on_start,
             limit=limit,
+            on_note=lambda line: console.print(line, markup=False, highlight=False),
         )
     console.print(f"ran {summary.ran} new trials ({summary.succeeded} succeeded), skipped {summary.skipped}")
     store = ResultStore(out_dir, create=False)
-    rows, hidden = last_run_rows(store.rows(), store.meta())
+    meta = store.meta()
+    rows, hidden = last_run_rows(store.rows(), meta)
     store.close()
     summaries = summarise(rows)
     console.print(render_table(summaries))
-    for line in notes(summaries, hidden):
+    for line in [*notes(summaries, hidden), *_plugin_code_note(rows, meta)]:
         console.print(line, markup=False, highlight=False)
     console.print(f"results: {out_dir / 'results.sqlite'}")
     if summary.errors:
@@ -109,6 +119,17 @@ def run(
         raise typer.Exit(128 + (signal.SIGTERM if termination.received else signal.SIGINT))
     if summary.errors:
         raise typer.Exit(1)
+
+
+def _plugin_code_note(rows, meta) -> list[str]:
+    from egbench.results.report import other_plugin_code
+
+    n = other_plugin_code(rows, meta)
+    if not n:
+        return []
+    return [
+        f"{n} stored trials were made by other plugin code than the last run's; running the suite again redoes them"
+    ]
 
 
 @app.command()
@@ -142,14 +163,15 @@ def results(
     from egbench.results.store import ResultStore
 
     store = ResultStore(out, create=False)
-    rows, hidden = last_run_rows(store.rows(), {} if all_ else store.meta())
+    meta = store.meta()
+    rows, hidden = last_run_rows(store.rows(), {} if all_ else meta)
     store.close()
     summaries = summarise(rows)
     if markdown:
         typer.echo(to_markdown(summaries))
     else:
         _console().print(render_table(summaries))
-    for line in notes(summaries, hidden):
+    for line in [*notes(summaries, hidden), *_plugin_code_note(rows, meta)]:
         typer.echo(line)
     failed = failure_rows(rows)
     if failed and failures:

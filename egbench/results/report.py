@@ -15,6 +15,9 @@ from typing import Any
 
 GROUP_BY = ("simulator", "gripper", "arm", "generator", "ik_solver")
 META_CONFIGURATIONS = "configurations"  # store meta: the configuration hashes of the suite last run
+# store meta: "field:name" -> fingerprint of each plugin the suite last run used (egbench.results.fingerprint);
+# meta "plugins" lists every plugin installed then, and each row's payload names the plugin code that made it.
+META_PLUGIN_FINGERPRINTS = "plugin_fingerprints"
 
 
 def configuration(spec: dict[str, Any], simulator: bool = True) -> dict[str, Any]:
@@ -45,6 +48,17 @@ def last_run_rows(rows: Iterable[dict[str, Any]], meta: dict[str, Any]) -> tuple
     last = set(last)
     kept = [r for r in rows if row_config_hash(r) in last]
     return kept, len(rows) - len(kept)
+
+
+def other_plugin_code(rows: Iterable[dict[str, Any]], meta: dict[str, Any]) -> int:
+    """How many rows were made by plugin code other than the last run's (an interrupted or ``--limit`` rerun)."""
+    last = meta.get(META_PLUGIN_FINGERPRINTS) or {}
+    count = 0
+    for row in rows:
+        plugins = json.loads(row["payload_json"]).get("plugins") or {}
+        if any(last.get(f"{field}:{fp.get('name')}", fp) != fp for field, fp in plugins.items()):
+            count += 1
+    return count
 
 
 def is_error(failure: str | None) -> bool:

@@ -19,8 +19,9 @@ from egbench.config.presets import resolve_protocol
 from egbench.config.suite import LoadedSuite, expand
 from egbench.errors import ConfigError
 from egbench.registry import Registry
+from egbench.results.fingerprint import Fingerprints, changes
 from egbench.results.outcome import crashed_result, error_result, timeout_result
-from egbench.results.report import META_CONFIGURATIONS, config_hash, configuration
+from egbench.results.report import META_CONFIGURATIONS, META_PLUGIN_FINGERPRINTS, config_hash, configuration
 from egbench.results.store import ResultStore
 from egbench.results.workers import WorkerContext, worker_init, worker_run
 from egbench.trial.types import TrialResult, TrialSpec
@@ -35,6 +36,9 @@ class RunSummary:
     errors: int = 0
     interrupted: bool = False
     error_messages: collections.Counter = dataclasses.field(default_factory=collections.Counter)
+    stale: int = 0  # finished trials run again: their plugins changed since (egbench.results.fingerprint)
+    changed_plugins: collections.Counter = dataclasses.field(default_factory=collections.Counter)
+    unfingerprinted: int = 0  # finished trials kept that were stored without plugin fingerprints
 
 
 def provenance(registry: Registry, loaded: LoadedSuite) -> dict[str, Any]:
@@ -122,6 +126,45 @@ def run_in_pool(
         pool.join()
 
 
+def finished_and_stale(
+    store: ResultStore, specs: list[TrialSpec], fingerprints: Fingerprints
+) -> tuple[set[str], dict[str, Any]]:
+    """The finished trials that stay finished, and what made the others stale: a finished trial whose stored
+    plugin fingerprints differ from the installed plugins' runs again. Rows stored without fingerprints are kept."""
+    stored = store.finished_plugins()
+    done: set[str] = set()
+    changed: collections.Counter = collections.Counter()
+    stale = unfingerprinted = 0
+    for spec in specs:
+        if spec.trial_id not in stored:
+            continue
+        old = stored[spec.trial_id]
+        if old is None:
+            unfingerprinted += 1
+            done.add(spec.trial_id)
+            continue
+        differences = changes(old, fingerprints.of(spec))
+        if differences:
+            stale += 1
+            changed.update(differences)
+        else:
+            done.add(spec.trial_id)
+    return done, {"stale": stale, "changed_plugins": changed, "unfingerprinted": unfingerprinted}
+
+
+def stale_notes(stale: dict[str, Any]) -> list[str]:
+    lines = []
+    if stale["stale"]:
+        lines.append(f"{stale['stale']} finished trials run again: their plugins changed since they were stored")
+        lines += [f"  {change} ({n} trials)" for change, n in sorted(stale["changed_plugins"].items())]
+    if stale["unfingerprinted"]:
+        lines.append(
+            f"{stale['unfingerprinted']} finished trials were stored without plugin fingerprints (an older egbench) "
+            "and are kept as they are; `egbench run --fresh` runs everything again"
+        )
+    return lines
+
+
 def run_suite(
     loaded: LoadedSuite,
     out_dir: Path,
@@ -131,6 +174,7 @@ def run_suite(
     on_result: Callable[[TrialResult], None] | None = None,
     on_start: Callable[[int, int], None] | None = None,
     limit: int | None = None,
+    on_note: Callable[[str], None] | None = None,
 ) -> RunSummary:
     """Run every unfinished trial of a suite into ``out_dir``; finished trials are never run twice."""
     registry = registry or Registry.default()
@@ -140,14 +184,21 @@ def run_suite(
         raise ConfigError(f"{loaded.path}: the suite lists the same trial twice (duplicate entries?)")
     store = ResultStore(out_dir)
     configurations = sorted({config_hash(configuration(dataclasses.asdict(s))) for s in specs})
-    store.set_meta({**provenance(registry, loaded), META_CONFIGURATIONS: configurations})
-    done = store.finished_ids()
+    fingerprints = Fingerprints(registry)
+    done, stale = finished_and_stale(store, specs, fingerprints)
+    used = {f"{field}:{name}": fp for s in specs for field, fp in fingerprints.of(s).items() for name in [fp["name"]]}
+    store.set_meta(
+        {**provenance(registry, loaded), META_CONFIGURATIONS: configurations, META_PLUGIN_FINGERPRINTS: used}
+    )
+    if on_note:
+        for line in stale_notes(stale):
+            on_note(line)
     todo = [s for s in specs if s.trial_id not in done]
     # Trials that share a scene run together so each process builds it once.
     todo.sort(
         key=lambda s: (s.simulator, s.gripper, s.object_set, s.object_name, s.generator, s.ik_solver, s.trial_index)
     )
-    summary = RunSummary(total=len(specs), skipped=len(specs) - len(todo), ran=0, succeeded=0)
+    summary = RunSummary(total=len(specs), skipped=len(specs) - len(todo), ran=0, succeeded=0, **stale)
     if limit is not None:
         todo = todo[:limit]
     if on_start:
@@ -155,6 +206,7 @@ def run_suite(
     workers = workers or loaded.suite.workers
 
     def finished(result: TrialResult) -> None:
+        result.plugins = fingerprints.of(result.spec)
         store.add(result)
         summary.ran += 1
         summary.succeeded += int(result.success)

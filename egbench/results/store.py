@@ -75,6 +75,25 @@ COLUMNS = (
 TABLES = ("schema_version", "meta", "trials")
 
 
+def move_aside(directory: Path) -> Path | None:
+    """For ``egbench run --fresh``: an output directory that holds a store is renamed to ``<name>.old-<UTC time>``
+    beside it (nothing is deleted) and the path returned; None when there was nothing to move."""
+    directory = Path(directory)
+    if not (directory / FILENAME).exists():
+        return None
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%SZ")
+    target = directory.with_name(f"{directory.name}.old-{stamp}")
+    n = 1
+    while target.exists():
+        n += 1
+        target = directory.with_name(f"{directory.name}.old-{stamp}-{n}")
+    try:
+        directory.rename(target)
+    except OSError as exc:
+        raise StoreError(f"{directory}: cannot move the previous results aside to {target} ({exc.strerror})") from exc
+    return target
+
+
 class ResultStore:
     """One writer (the parent process); readers may open the same file at any time (WAL).
 
@@ -175,6 +194,13 @@ class ResultStore:
             f"(failure NOT LIKE 'error:%' AND failure NOT IN ({rerun}))"
         )
         return {row[0] for row in rows}
+
+    def finished_plugins(self) -> dict[str, dict[str, Any] | None]:
+        """The finished trials (as ``finished_ids``) with the plugin fingerprints stored with each (None: a row
+        written before egbench stored them)."""
+        done = self.finished_ids()
+        rows = self._db.execute("SELECT trial_id, json_extract(payload_json, '$.plugins') FROM trials")
+        return {tid: (json.loads(fp) if fp else None) for tid, fp in rows if tid in done}
 
     def add(self, result: TrialResult) -> None:
         spec = result.spec

@@ -113,6 +113,8 @@ class TrialResult:
     recording: str | None
     backend: dict[str, Any]
     details: dict[str, Any] = dataclasses.field(default_factory=dict)
+    # The plugin code that made it (egbench.results.fingerprint): distribution, version, source hash per plugin.
+    plugins: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def payload_json(self) -> str:
         payload = dataclasses.asdict(self)

@@ -202,6 +202,10 @@ def _why(r: TrialResult, settings: ProtocolSettings, n_fingers: int) -> str:
         return f"Unreachable: {why}{worst}. Nothing was executed; the planned hand is drawn as a ghost."
     if failure == FailureReason.GENERATOR_EMPTY:
         return f"No contacts: {d.get('detail', 'the generator proposed no contact sets')}. Nothing was executed."
+    if failure in (FailureReason.GENERATOR_INVALID, FailureReason.SOLVER_INVALID):
+        return f"Invalid plugin output: {d.get('detail', failure)}. Nothing was executed."
+    if failure in (FailureReason.GENERATOR_TIMEOUT, FailureReason.SOLVER_TIMEOUT):
+        return f"Too slow: {d.get('detail', failure)}. Nothing was executed; the next run tries it again."
     if failure.startswith("error:"):
         message = str(d.get("error", failure)).strip().splitlines()
         return f"Error: {message[-1] if message else failure}."
