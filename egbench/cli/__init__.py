@@ -385,6 +385,30 @@ def gripper_show(
         console.print(f"recording: {rrd}  (open it with: rerun {rrd}); fingers: {fingers}")
 
 
+export_app = typer.Typer(
+    help="Export what a suite's trials see, for working on a plugin offline.", no_args_is_help=True
+)
+app.add_typer(export_app, name="export")
+
+
+@export_app.command("clouds")
+def export_clouds_command(
+    suite: Annotated[Path, typer.Argument(help="suite YAML file")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="directory to write the clouds and index.json into")],
+    limit: Annotated[int | None, typer.Option(min=1, help="write at most this many clouds")] = None,
+) -> None:
+    """Write the observed cloud and object pose of each trial of a suite (one per simulator × gripper × object ×
+    trial index: generators and IK solvers see the same one); egbench.testing.load_clouds reads them."""
+    from egbench.config.suite import load_suite
+    from egbench.results.export import export_clouds
+
+    entries = export_clouds(
+        load_suite(suite), out, limit=limit, on_cloud=lambda name, n: typer.echo(f"  {name}: {n} points")
+    )
+    trials = sum(len(e["trial_ids"]) for e in entries)
+    typer.echo(f"wrote {len(entries)} clouds (seen by {trials} trials) and index.json to {out}")
+
+
 from egbench.cli.data import data_app  # noqa: E402  (a sub-app; it imports nothing heavy)
 
 app.add_typer(data_app, name="data")

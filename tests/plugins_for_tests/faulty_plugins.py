@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import hashlib
 import time
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -26,6 +28,7 @@ class FaultyGeneratorConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     fault: GeneratorFault = "none"
     sleep_s: float = 30.0
+    dump_dir: str | None = None  # write every cloud propose is given here (named by a hash of its points)
 
 
 class FaultyGenerator:
@@ -36,6 +39,9 @@ class FaultyGenerator:
         self.inner = RandomContactGenerator(RandomContactGenerator.Config(candidates=4096))
 
     def propose(self, cloud, gripper, rng):
+        if self.config.dump_dir:
+            digest = hashlib.sha256(cloud.points.tobytes() + cloud.normals.tobytes()).hexdigest()[:16]
+            np.savez(Path(self.config.dump_dir) / f"{digest}.npz", points=cloud.points, normals=cloud.normals)
         sets = self.inner.propose(cloud, gripper, rng)
         fault = self.config.fault
         first = sets[0]
