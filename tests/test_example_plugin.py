@@ -65,7 +65,7 @@ def _run(args: list[str], site: Path, cwd: Path) -> subprocess.CompletedProcess[
 def test_plugins_lists_the_example_distribution(site: Path, tmp_path: Path) -> None:
     proc = _run([*EGBENCH, "plugins"], site, tmp_path)
     assert proc.returncode == 0, proc.stderr
-    for name in ("antipodal_example", "cubes_example", "tri_jaw"):
+    for name in ("antipodal_example", "cubes_example", "tri_jaw", "rigid_example", "noisy_mujoco_example"):
         rows = [line for line in proc.stdout.splitlines() if f" {name} " in line]
         assert len(rows) == 1, proc.stdout
         assert DISTRIBUTION in rows[0], rows[0]
@@ -113,6 +113,29 @@ def test_suite_runs_with_the_example_plugins(site: Path, tmp_path: Path) -> None
     # Success is not required, but the example's own code must not have raised during the trial.
     details = json.loads(payload)["details"]
     assert "egbench_example" not in details.get("traceback", ""), details["traceback"]
+
+
+def test_the_example_solver_and_simulator_run_in_a_suite(site: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    suite = EXAMPLE / "kit_suite.yaml"
+    proc = _run([*EGBENCH, "run", str(suite), "--out", str(out), "--no-record"], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    with sqlite3.connect(out / "results.sqlite") as db:
+        rows = db.execute("SELECT simulator, ik_solver, failure, payload_json FROM trials").fetchall()
+    assert len(rows) == 2
+    for simulator, solver, failure, payload in rows:
+        assert (simulator, solver) == ("noisy_mujoco_example", "rigid_example")
+        assert not (failure or "").startswith(("error:", "solver_invalid", "generator_invalid")), payload
+        backend = json.loads(payload)["backend"]
+        assert backend["backend"] == "noisy_mujoco_example" and backend["depth_noise_m"] == 0.001
+
+
+def test_the_examples_own_conformance_tests_pass(site: Path, tmp_path: Path) -> None:
+    """The distribution's tests/test_conformance.py: one egbench.testing call per plugin, as a third party has."""
+    tests = EXAMPLE / "tests" / "test_conformance.py"
+    proc = _run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(tests)], site, tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "5 passed" in proc.stdout
 
 
 def test_generator_is_deterministic_and_fits_every_gripper(site: Path, tmp_path: Path) -> None:
