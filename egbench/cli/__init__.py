@@ -385,6 +385,21 @@ def gripper_show(
         console.print(f"recording: {rrd}  (open it with: rerun {rrd}); fingers: {fingers}")
 
 
+@app.command("new")
+def new(
+    kind: Annotated[str, typer.Argument(help="generator, ik-solver, simulator or gripper")],
+    name: Annotated[str, typer.Argument(help="the plugin's name (^[a-z][a-z0-9_]*$), as suites will use it")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="folder to write egbench-<name>/ into")] = Path("."),
+) -> None:
+    """Write a working, installable plugin distribution to start from, with its conformance test and a suite."""
+    from egbench.scaffold import write_skeleton
+
+    root = write_skeleton(kind, name, out)
+    for path in sorted(p for p in root.rglob("*") if p.is_file()):
+        typer.echo(f"  {path}")
+    typer.echo(f"wrote {root}; next: pip install -e {root} && pytest {root / 'tests'}")
+
+
 export_app = typer.Typer(
     help="Export what a suite's trials see, for working on a plugin offline.", no_args_is_help=True
 )
