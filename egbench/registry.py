@@ -10,6 +10,7 @@ import dataclasses
 import difflib
 import importlib.metadata as md
 import os
+import re
 from collections.abc import Iterable
 from typing import Any
 
@@ -23,6 +24,9 @@ GROUPS: dict[str, str] = {
     "object_sets": "egbench.object_sets",
     "arms": "egbench.arms",
 }
+
+# What a suite accepts as a plugin name (an entry point named otherwise is listed, marked invalid, and never usable).
+PLUGIN_NAME = r"^[a-z][a-z0-9_]*$"
 
 # The distribution that usually provides a plugin, for the "is it installed?" hint.
 _KNOWN_DISTRIBUTIONS = {"pybullet": "egbench-pybullet", "sapien": "egbench-sapien", "pssn": "egbench-pssn"}
@@ -114,6 +118,8 @@ class Registry:
         return obj
 
     def load_status(self, kind: str, name: str) -> str:
+        if not re.match(PLUGIN_NAME, name):
+            return f"invalid name: suites accept only {PLUGIN_NAME} (rename the entry point)"
         try:
             self.get(kind, name)
         except PluginLoadError as exc:
@@ -124,7 +130,7 @@ class Registry:
         eps = self._entry_points[_check_kind(kind)]
         if name in eps:
             return eps[name]
-        known = sorted(eps)
+        known = sorted(n for n in eps if re.match(PLUGIN_NAME, n))
         hint = difflib.get_close_matches(name, known, n=1)
         did_you_mean = f" Did you mean {hint[0]!r}?" if hint else ""
         installed = f" Is {_KNOWN_DISTRIBUTIONS[name]} installed?" if name in _KNOWN_DISTRIBUTIONS else ""

@@ -247,7 +247,11 @@ def write_skeleton(kind: str, name: str, out: Path) -> Path:
         from egbench.registry import Registry
 
         folder = package / name
-        shutil.copytree(str(Registry.default().get("grippers", "parallel_jaw")), folder, ignore=shutil.ignore_patterns("CHANGELOG.md", "LICENSE"))
+        shutil.copytree(
+            str(Registry.default().get("grippers", "parallel_jaw")),
+            folder,
+            ignore=shutil.ignore_patterns("CHANGELOG.md", "LICENSE"),
+        )
         (folder / f"{name}.urdf").write_text(
             (folder / "parallel_jaw.urdf").read_text().replace('<robot name="parallel_jaw">', f'<robot name="{name}">')
         )

@@ -150,3 +150,27 @@ def test_every_core_package_ships():
     listed = set(tomllib.loads((repo / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(repo).parts) for p in (repo / "egbench").rglob("__init__.py")}
     assert found <= listed, sorted(found - listed)
+
+
+def test_a_name_that_breaks_the_naming_rule_is_listed_as_invalid_not_ok(test_distribution):
+    from egbench.errors import ConfigError
+
+    bad = md.EntryPoint("Bad-Name", "egbench_testdist:Generator", "egbench.contact_generators")
+    registry = Registry([*test_distribution, bad])
+    assert registry.names("contact_generators") == ["Bad-Name", "broken", "testgen"]  # listed, so it can be shown
+    assert registry.load_status("contact_generators", "Bad-Name").startswith("invalid name: suites accept only")
+    assert registry.load_status("contact_generators", "testgen") == "ok"
+    with pytest.raises(UnknownPluginError) as exc:  # not offered as a known name either
+        registry.get("contact_generators", "bad_name")
+    assert "Bad-Name" not in str(exc.value)
+    assert ConfigError  # suites reject the name itself by the same pattern (egbench.config.suite)
+
+
+def test_egbench_ships_py_typed():
+    import tomllib
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[1]
+    assert (repo / "egbench" / "py.typed").is_file()
+    data = tomllib.loads((repo / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    assert "py.typed" in data["egbench"]

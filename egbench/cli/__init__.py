@@ -338,6 +338,67 @@ def gripper_workspace(
         typer.echo(f"wrote {out}")
 
 
+def _finger_table(g):
+    """Fingers in finger order (= contact order), with what moves each and where its pad faces when open."""
+    import numpy as np
+    from rich.table import Table
+
+    moves = g.actuator_fingers  # (A, N)
+    tips = g.fingertips_palm(g.open_actuators[None])[0]
+    pads = g.fingertip_normals_palm(g.open_actuators[None])[0]
+    table = Table(title="fingers (finger order = contact order)")
+    for col in (
+        "#",
+        "finger",
+        "link",
+        "tip (link frame, m)",
+        "pad normal (link)",
+        "tip open (palm, mm)",
+        "pad open (palm)",
+    ):
+        table.add_column(col)
+    table.add_column("moved by")
+    for i, f in enumerate(g.spec.fingers):
+        moved = ", ".join(a.name for a, m in zip(g.spec.actuators, moves[:, i], strict=True) if m) or "-"
+        table.add_row(
+            str(i),
+            f.name,
+            f.link,
+            np.array2string(np.asarray(f.tip), precision=4, separator=", "),
+            np.array2string(np.asarray(f.pad_normal), precision=3, separator=", "),
+            np.array2string(tips[i] * 1000, precision=1, separator=", "),
+            np.array2string(pads[i], precision=2, separator=", ", suppress_small=True),
+            moved,
+        )
+    return table
+
+
+def _joint_table(g):
+    """Every URDF joint that moves: its type, links, limits and how it is driven (actuated, coupled or passive)."""
+    from rich.table import Table
+
+    actuated = {a.joint: a.name for a in g.spec.actuators}
+    coupled = {c.joint: f"{c.a:g}·{c.actuator}{c.b:+g}" for c in g.spec.couplings}
+    passive = set(g.passive_joints)
+    table = Table(title="joints")
+    for col in ("joint", "type", "parent → child", "limits", "driven"):
+        table.add_column(col)
+    for j in g.joints:
+        if j.kind == "fixed":
+            continue
+        if j.name in actuated:
+            driven = f"actuator {actuated[j.name]}"
+        elif j.name in coupled:
+            driven = f"coupled: {coupled[j.name]}"
+        elif j.name in passive:
+            driven = "passive (closed loop)"
+        else:
+            driven = "-"
+        limits = f"[{j.limits[0]:.3f}, {j.limits[1]:.3f}]" if j.kind != "continuous" else "-"
+        table.add_row(j.name, j.kind, f"{j.parent} → {j.child}", limits, driven)
+    return table
+
+
 @gripper_app.command("show")
 def gripper_show(
     name: Annotated[str, typer.Argument(help="registered gripper name, or a gripper folder")],
@@ -373,6 +434,8 @@ def gripper_show(
             coupled or "-",
         )
     console.print(table)
+    console.print(_finger_table(g))
+    console.print(_joint_table(g))
     ws = fingertip_workspace(g, rows=rows)
     extents = ", ".join(f"{e * 1000:.1f}" for e in ws.extents())
     console.print(f"fingertip workspace ({len(ws.tips_palm)} rows): extents {extents} mm in the palm frame")

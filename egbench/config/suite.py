@@ -15,10 +15,10 @@ from egbench.config.seeding import derive_seed
 from egbench.config.yamlio import Positions, format_validation_error, line_of, load_yaml
 from egbench.errors import ConfigError
 from egbench.hands.folders import resolve_arm, resolve_gripper
-from egbench.registry import Registry
+from egbench.registry import PLUGIN_NAME, Registry
 from egbench.trial.types import TrialSpec
 
-_NAME = r"^[a-z][a-z0-9_]*$"
+_NAME = PLUGIN_NAME
 # suite field -> registry kind, for the fields that name plugins
 _PLUGIN_FIELDS = (
     ("simulators", "simulators"),
