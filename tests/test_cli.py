@@ -82,12 +82,18 @@ def test_gripper_workspace_and_show(tmp_path, rerun_cli):
     env = {**os.environ, "EGBENCH_CACHE": str(tmp_path / "cache")}
     out = egbench("gripper", "workspace", "ruth", "--rows", "64", "--out", tmp_path / "w.npz", env=env)
     assert out.returncode == 0, out.stderr
-    assert "ruth: 64 rows × 3 fingertips (kinematic, seed 0)" in out.stdout and "S is 64×9" in out.stdout
+    assert (
+        "ruth: 64 rows × 3 fingertips (kinematic, seed 0)" in out.stdout and "S is 64×9 (rows × 3·fingers" in out.stdout
+    )
     assert (tmp_path / "w.npz").is_file()
     rrd = tmp_path / "ruth.rrd"
     show = egbench("gripper", "show", "ruth", "--rrd", rrd, "--rows", "64", env=env)
     assert show.returncode == 0, show.stderr
     assert "3 fingers, 3 actuators, 10 joints (2 passive), 1 closed loops" in show.stdout
+    assert "fingers (finger order = contact order)" in show.stdout and "joints" in show.stdout
+    finger_rows = [line for line in show.stdout.splitlines() if line.startswith("│ 0 ") or line.startswith("│ 2 ")]
+    assert len(finger_rows) == 2, show.stdout
+    assert show.stdout.count("passive (closed loop)") == 2 and "actuator tendon" in show.stdout
     verify = subprocess.run([rerun_cli, "rrd", "verify", str(rrd)], capture_output=True, text=True)
     assert verify.returncode == 0, verify.stderr
 

@@ -330,7 +330,8 @@ def gripper_workspace(
     extents = ", ".join(f"{e * 1000:.1f}" for e in ws.extents())
     typer.echo(
         f"{gripper.name}: {ws.tips_palm.shape[0]} rows × {gripper.n_fingers} fingertips ({backend}, seed {seed}) "
-        f"in {elapsed:.2f} s; extents {extents} mm; S is {ws.flat.shape[0]}×{ws.flat.shape[1]}"
+        f"in {elapsed:.2f} s; extents {extents} mm; S is {ws.flat.shape[0]}×{ws.flat.shape[1]} "
+        "(rows × 3·fingers: each row the fingertips' palm-frame xyz one after another)"
     )
     typer.echo(f"cache: {cache_dir()}")
     if out is not None:
