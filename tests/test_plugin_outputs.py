@@ -216,3 +216,46 @@ def test_the_propose_budget_interrupts_plugin_code_in_pool_workers(tmp_path):
     with sqlite3.connect(tmp_path / "o" / "results.sqlite") as db:
         failures = [f for (f,) in db.execute("SELECT failure FROM trials")]
     assert failures == ["generator_timeout", "generator_timeout"]
+
+
+def test_a_call_budget_keeps_an_outer_alarm_and_falls_back_outside_the_main_thread():
+    import threading
+
+    from egbench.trial.budget import CallTimeout, call_budget
+
+    fired = []
+
+    def outer(signum, frame):
+        fired.append(signum)
+        raise KeyboardInterrupt  # as a trial-level limit would stop the trial
+
+    previous = signal.signal(signal.SIGALRM, outer)
+    try:
+        # An outer alarm due before the budget runs out fires through its own handler, once.
+        signal.setitimer(signal.ITIMER_REAL, 0.2)
+        with pytest.raises(KeyboardInterrupt), call_budget(30.0):
+            time.sleep(30)
+        assert fired == [signal.SIGALRM] and signal.getitimer(signal.ITIMER_REAL)[0] == 0
+        # An outer alarm due after the budget: the budget interrupts first, the outer one is re-armed for later.
+        signal.setitimer(signal.ITIMER_REAL, 30.0)
+        with pytest.raises(CallTimeout), call_budget(0.1):
+            time.sleep(30)
+        remaining = signal.getitimer(signal.ITIMER_REAL)[0]
+        assert 20 < remaining <= 30 and signal.getsignal(signal.SIGALRM) is outer
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    # Outside the main thread no alarm can be set: the call runs to its end and is judged afterwards.
+    outcome = []
+
+    def in_thread():
+        try:
+            with call_budget(0.05):
+                time.sleep(0.2)
+        except CallTimeout as exc:
+            outcome.append(str(exc))
+
+    thread = threading.Thread(target=in_thread)
+    thread.start()
+    thread.join()
+    assert outcome == ["ran longer than its budget of 0.05 s"]
