@@ -150,3 +150,19 @@ def test_exported_clouds_are_the_clouds_the_trials_see(tmp_path, monkeypatch):
     first = RandomContactGenerator().propose(c.cloud, gripper, c.plugin_rng("random", "analytic"))
     again = RandomContactGenerator().propose(c.cloud, gripper, c.plugin_rng("random", "analytic"))
     assert np.array_equal(first[0].points, again[0].points)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["parallel_jaw", "kinova_kg3"])
+def test_the_shipped_efficientgrasp_generator_passes_the_kit(name):
+    from egbench_efficientgrasp.generator import EfficientGraspContactGenerator
+
+    result = check_contact_generator(EfficientGraspContactGenerator(), [name])
+    assert sum(result[name]["sets"].values()) > 0
+
+
+@pytest.mark.slow
+def test_the_sac_solver_with_its_shipped_policy_passes_the_kit():
+    from egbench_sac.solver import SacIKSolver
+
+    assert check_ik_solver(SacIKSolver(), ["parallel_jaw"])["parallel_jaw"]["reachable"] >= 1

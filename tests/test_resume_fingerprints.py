@@ -94,3 +94,47 @@ def test_the_report_counts_rows_made_by_other_plugin_code(tmp_path):
         {"payload_json": json.dumps({})},  # stored before fingerprints: not counted
     ]
     assert other_plugin_code(rows, {META_PLUGIN_FINGERPRINTS: {"generator:random": fp}}) == 1
+
+
+def test_a_changed_plugin_default_is_a_new_configuration_never_mixed_into_the_old_row(tmp_path):
+    site = tmp_path / "site"
+    (site / "mygen").mkdir(parents=True)
+    source = (
+        GENERATOR
+        + """
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class DefaultsConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    candidates: int = Field(2048, ge=1)
+
+
+class WithDefaults(RandomContactGenerator):
+    Config = DefaultsConfig
+
+    def __init__(self, config=None):
+        super().__init__(RandomConfig(candidates=(config or DefaultsConfig()).candidates))
+"""
+    )
+    (site / "mygen" / "__init__.py").write_text(source)
+    write_distribution(site, "egbench-mygen", "0.1.0", {"egbench.contact_generators": {"mygen": "mygen:WithDefaults"}})
+    suite = write_suite(
+        tmp_path / "s.yaml",
+        generators=["mygen"],
+        object_sets=[{"name": "primitives", "count": 1}],
+        trials_per_object=1,
+        overrides={"hold_s": 0.3},
+    )
+    out = tmp_path / "out"
+    run = ["run", str(suite), "--out", str(out), "--no-record"]
+    _run(site, *run)
+    (site / "mygen" / "__init__.py").write_text(source.replace("Field(2048", "Field(1024"))
+    printed = _run(site, *run)
+    assert "ran 1 new trials" in printed  # a new id: the resolved default is in the trial's options
+    assert len(_rows(out)) == 2
+    report = _run(site, "results", str(out))
+    assert "1 stored trials of configurations the last run did not have are not shown" in report
+    rows = [line for line in report.splitlines() if "│ mygen " in line]
+    assert len(rows) == 1 and "│      1 │" in rows[0], report
