@@ -50,20 +50,28 @@ def run(
             help="the Ray cluster to run on (ray://HOST:10001, HOST:6379 or auto); default: start a local one"
         ),
     ] = None,
+    fresh: Annotated[
+        bool, typer.Option("--fresh", help="start a clean store: the output directory is moved aside, not deleted")
+    ] = False,
 ) -> None:
-    """Run a suite; trials already in the output directory's store are skipped."""
+    """Run a suite; trials already in the output directory's store are skipped, unless their plugins changed."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from egbench.config.suite import load_suite
+    from egbench.config.suite import expand, load_suite
     from egbench.registry import Registry
     from egbench.results.report import last_run_rows, notes, render_table, summarise
     from egbench.results.runner import run_suite, sigterm_interrupts
-    from egbench.results.store import ResultStore
+    from egbench.results.store import ResultStore, move_aside
 
     loaded = load_suite(suite)
     out_dir = loaded.output_dir(out)
     registry = Registry.default()
     console = _console()
+    if fresh:
+        expand(loaded, registry)  # a suite that does not validate moves nothing
+        moved = move_aside(out_dir)
+        if moved is not None:
+            console.print(f"--fresh: moved the previous results to {moved}", markup=False, highlight=False)
     progress = Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
@@ -97,14 +105,16 @@ def run(
             limit=limit,
             executor=executor,
             address=address,
+            on_note=lambda line: console.print(line, markup=False, highlight=False),
         )
     console.print(f"ran {summary.ran} new trials ({summary.succeeded} succeeded), skipped {summary.skipped}")
     store = ResultStore(out_dir, create=False)
-    rows, hidden = last_run_rows(store.rows(), store.meta())
+    meta = store.meta()
+    rows, hidden = last_run_rows(store.rows(), meta)
     store.close()
     summaries = summarise(rows)
     console.print(render_table(summaries))
-    for line in notes(summaries, hidden):
+    for line in [*notes(summaries, hidden), *_plugin_code_note(rows, meta)]:
         console.print(line, markup=False, highlight=False)
     console.print(f"results: {out_dir / 'results.sqlite'}")
     if summary.errors:
@@ -120,6 +130,17 @@ def run(
         raise typer.Exit(128 + (signal.SIGTERM if termination.received else signal.SIGINT))
     if summary.errors:
         raise typer.Exit(1)
+
+
+def _plugin_code_note(rows, meta) -> list[str]:
+    from egbench.results.report import other_plugin_code
+
+    n = other_plugin_code(rows, meta)
+    if not n:
+        return []
+    return [
+        f"{n} stored trials were made by other plugin code than the last run's; running the suite again redoes them"
+    ]
 
 
 @app.command()
@@ -153,14 +174,15 @@ def results(
     from egbench.results.store import ResultStore
 
     store = ResultStore(out, create=False)
-    rows, hidden = last_run_rows(store.rows(), {} if all_ else store.meta())
+    meta = store.meta()
+    rows, hidden = last_run_rows(store.rows(), {} if all_ else meta)
     store.close()
     summaries = summarise(rows)
     if markdown:
         typer.echo(to_markdown(summaries))
     else:
         _console().print(render_table(summaries))
-    for line in notes(summaries, hidden):
+    for line in [*notes(summaries, hidden), *_plugin_code_note(rows, meta)]:
         typer.echo(line)
     failed = failure_rows(rows)
     if failed and failures:
@@ -319,12 +341,74 @@ def gripper_workspace(
     extents = ", ".join(f"{e * 1000:.1f}" for e in ws.extents())
     typer.echo(
         f"{gripper.name}: {ws.tips_palm.shape[0]} rows × {gripper.n_fingers} fingertips ({backend}, seed {seed}) "
-        f"in {elapsed:.2f} s; extents {extents} mm; S is {ws.flat.shape[0]}×{ws.flat.shape[1]}"
+        f"in {elapsed:.2f} s; extents {extents} mm; S is {ws.flat.shape[0]}×{ws.flat.shape[1]} "
+        "(rows × 3·fingers: each row the fingertips' palm-frame xyz one after another)"
     )
     typer.echo(f"cache: {cache_dir()}")
     if out is not None:
         np.savez_compressed(out, tips_palm=ws.tips_palm, actuators=ws.actuators, flat=ws.flat)
         typer.echo(f"wrote {out}")
+
+
+def _finger_table(g):
+    """Fingers in finger order (= contact order), with what moves each and where its pad faces when open."""
+    import numpy as np
+    from rich.table import Table
+
+    moves = g.actuator_fingers  # (A, N)
+    tips = g.fingertips_palm(g.open_actuators[None])[0]
+    pads = g.fingertip_normals_palm(g.open_actuators[None])[0]
+    table = Table(title="fingers (finger order = contact order)")
+    for col in (
+        "#",
+        "finger",
+        "link",
+        "tip (link frame, m)",
+        "pad normal (link)",
+        "tip open (palm, mm)",
+        "pad open (palm)",
+    ):
+        table.add_column(col)
+    table.add_column("moved by")
+    for i, f in enumerate(g.spec.fingers):
+        moved = ", ".join(a.name for a, m in zip(g.spec.actuators, moves[:, i], strict=True) if m) or "-"
+        table.add_row(
+            str(i),
+            f.name,
+            f.link,
+            np.array2string(np.asarray(f.tip), precision=4, separator=", "),
+            np.array2string(np.asarray(f.pad_normal), precision=3, separator=", "),
+            np.array2string(tips[i] * 1000, precision=1, separator=", "),
+            np.array2string(pads[i], precision=2, separator=", ", suppress_small=True),
+            moved,
+        )
+    return table
+
+
+def _joint_table(g):
+    """Every URDF joint that moves: its type, links, limits and how it is driven (actuated, coupled or passive)."""
+    from rich.table import Table
+
+    actuated = {a.joint: a.name for a in g.spec.actuators}
+    coupled = {c.joint: f"{c.a:g}·{c.actuator}{c.b:+g}" for c in g.spec.couplings}
+    passive = set(g.passive_joints)
+    table = Table(title="joints")
+    for col in ("joint", "type", "parent → child", "limits", "driven"):
+        table.add_column(col)
+    for j in g.joints:
+        if j.kind == "fixed":
+            continue
+        if j.name in actuated:
+            driven = f"actuator {actuated[j.name]}"
+        elif j.name in coupled:
+            driven = f"coupled: {coupled[j.name]}"
+        elif j.name in passive:
+            driven = "passive (closed loop)"
+        else:
+            driven = "-"
+        limits = f"[{j.limits[0]:.3f}, {j.limits[1]:.3f}]" if j.kind != "continuous" else "-"
+        table.add_row(j.name, j.kind, f"{j.parent} → {j.child}", limits, driven)
+    return table
 
 
 @gripper_app.command("show")
@@ -362,6 +446,8 @@ def gripper_show(
             coupled or "-",
         )
     console.print(table)
+    console.print(_finger_table(g))
+    console.print(_joint_table(g))
     ws = fingertip_workspace(g, rows=rows)
     extents = ", ".join(f"{e * 1000:.1f}" for e in ws.extents())
     console.print(f"fingertip workspace ({len(ws.tips_palm)} rows): extents {extents} mm in the palm frame")
@@ -372,6 +458,45 @@ def gripper_show(
         write_gripper_sweep(rrd, g, ws)
         fingers = finger_legend([f.name for f in g.spec.fingers])
         console.print(f"recording: {rrd}  (open it with: rerun {rrd}); fingers: {fingers}")
+
+
+@app.command("new")
+def new(
+    kind: Annotated[str, typer.Argument(help="generator, ik-solver, simulator or gripper")],
+    name: Annotated[str, typer.Argument(help="the plugin's name (^[a-z][a-z0-9_]*$), as suites will use it")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="folder to write egbench-<name>/ into")] = Path("."),
+) -> None:
+    """Write a working, installable plugin distribution to start from, with its conformance test and a suite."""
+    from egbench.scaffold import write_skeleton
+
+    root = write_skeleton(kind, name, out)
+    for path in sorted(p for p in root.rglob("*") if p.is_file()):
+        typer.echo(f"  {path}")
+    typer.echo(f"wrote {root}; next: pip install -e {root} && pytest {root / 'tests'}")
+
+
+export_app = typer.Typer(
+    help="Export what a suite's trials see, for working on a plugin offline.", no_args_is_help=True
+)
+app.add_typer(export_app, name="export")
+
+
+@export_app.command("clouds")
+def export_clouds_command(
+    suite: Annotated[Path, typer.Argument(help="suite YAML file")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="directory to write the clouds and index.json into")],
+    limit: Annotated[int | None, typer.Option(min=1, help="write at most this many clouds")] = None,
+) -> None:
+    """Write the observed cloud and object pose of each trial of a suite (one per simulator × gripper × object ×
+    trial index: generators and IK solvers see the same one); egbench.testing.load_clouds reads them."""
+    from egbench.config.suite import load_suite
+    from egbench.results.export import export_clouds
+
+    entries = export_clouds(
+        load_suite(suite), out, limit=limit, on_cloud=lambda name, n: typer.echo(f"  {name}: {n} points")
+    )
+    trials = sum(len(e["trial_ids"]) for e in entries)
+    typer.echo(f"wrote {len(entries)} clouds (seen by {trials} trials) and index.json to {out}")
 
 
 from egbench.cli.data import data_app  # noqa: E402  (a sub-app; it imports nothing heavy)
