@@ -200,8 +200,9 @@ def test_a_plugin_failing_on_a_missing_engine_names_its_extra():
     wrapped = RuntimeError("plugin failed")
     wrapped.__cause__ = ModuleNotFoundError("No module named 'torchrl'", name="torchrl")
     assert extra_for_import_error(wrapped) == "learning"
+
+
 def test_a_name_that_breaks_the_naming_rule_is_listed_as_invalid_not_ok(test_distribution):
-    from egbench.errors import ConfigError
 
     bad = md.EntryPoint("Bad-Name", "egbench_testdist:Generator", "egbench.contact_generators")
     registry = Registry([*test_distribution, bad])
