@@ -176,3 +176,79 @@ def test_joints_egbench_would_move_wrongly_are_refused_with_their_line(tmp_path,
     urdf.write_text(urdf.read_text().replace(old, new, 1))
     with pytest.raises(ConfigError, match=r"parallel_jaw.urdf:10 " + message):
         Gripper.load(folder)
+
+
+def test_limit_with_lower_above_upper_is_refused_with_its_line(tmp_path):
+    folder = _copy(tmp_path)
+    urdf = folder / "parallel_jaw.urdf"
+    urdf.write_text(urdf.read_text().replace('lower="0" upper="0.045"', 'lower="0.045" upper="0"', 1))
+    with pytest.raises(ConfigError, match=r"parallel_jaw.urdf:12 <limit> joint 'left_slide': lower 0.045 is above"):
+        Gripper.load(folder)
+
+
+def test_continuous_joints_are_unlimited_never_frozen():
+    """RUTH's five-bar closes over two continuous joints: egbench's kinematics leave them unlimited ((-inf, inf),
+    never (0, 0)), the closed loop turns them, and each engine compiles them unlimited too."""
+    g = Gripper.load(REPO / "grippers" / "ruth")
+    joints = {j.name: j for j in g.tree.joints}
+    for name in ("d1", "d2"):
+        assert joints[name].kind == "continuous" and joints[name].limits == (-np.inf, np.inf)
+    assert joints["m1"].limits == pytest.approx((-1.0, 1.5707963))
+    q = g.joint_values(g.open_actuators[None])[0]
+    turned = [q[g.movable_joints.index(name)] for name in ("d1", "d2")]
+    assert all(abs(value) > 0.05 for value in turned)  # the loop solution turns them: they are not held at zero
+
+
+RUTH_URDF = REPO / "grippers" / "ruth" / "ruth.urdf"
+
+
+@pytest.mark.mujoco
+def test_continuous_joints_are_unlimited_in_mujoco():
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(RUTH_URDF))
+    limited = {model.joint(i).name: bool(model.jnt_limited[i]) for i in range(model.njnt)}
+    assert not limited["d1"] and not limited["d2"] and limited["m1"]
+
+
+@pytest.mark.pybullet
+def test_continuous_joints_are_unlimited_in_pybullet():
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
+
+    client = BulletClient(pybullet.DIRECT)
+    body = client.loadURDF(str(RUTH_URDF))
+    infos = {client.getJointInfo(body, j)[1].decode(): client.getJointInfo(body, j) for j in range(12)}
+    client.disconnect()
+    assert infos["d1"][8] > infos["d1"][9] and infos["d2"][8] > infos["d2"][9]  # PyBullet's mark of "unlimited"
+    assert (infos["m1"][8], infos["m1"][9]) == pytest.approx((-1.0, 1.5707963))
+
+
+@pytest.mark.sapien
+def test_continuous_joints_are_unlimited_in_sapien():
+    import sapien
+
+    scene = sapien.Scene()
+    articulation = scene.create_urdf_loader().load(str(RUTH_URDF))
+    limits = {j.name: tuple(j.get_limits()[0]) for j in articulation.get_active_joints()}
+    assert limits["d1"] == (-np.inf, np.inf) and limits["d2"] == (-np.inf, np.inf)
+    assert limits["m1"] == pytest.approx((-1.0, 1.5707963))
+
+
+def test_an_arm_turns_a_continuous_joint_past_any_limit(tmp_path):
+    """An arm joint without limits is solved over its whole turn (it was clipped to (0, 0) before)."""
+    from egbench.hands.arm import Arm
+
+    shutil.copytree(REPO / "arms" / "ur5", tmp_path / "ur5")
+    urdf = next((tmp_path / "ur5").glob("*.urdf"))
+    text = urdf.read_text()
+    assert 'name="wrist_3" type="revolute"' in text
+    urdf.write_text(text.replace('name="wrist_3" type="revolute"', 'name="wrist_3" type="continuous"'))
+    arm = Arm.load(tmp_path / "ur5")
+    assert tuple(arm.limits[-1]) == (-np.inf, np.inf)
+    q = arm.home.copy()
+    q[-1] = 9.0  # past the UR5's ±2π: only an unlimited joint gets there
+    target = arm.root_world(q[None])[0]
+    solved, position_error, rotation_error = arm.ik(target, seeds=[q])
+    assert abs(solved[-1]) > 2 * np.pi
+    assert position_error < 1e-4 and rotation_error < 1e-4

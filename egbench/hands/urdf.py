@@ -26,7 +26,7 @@ class UrdfJoint:
     child: str
     T_origin: np.ndarray
     axis: np.ndarray
-    limits: tuple[float, float]
+    limits: tuple[float, float]  # (-inf, inf) for a continuous joint: it turns without end, in every engine too
 
 
 class _Numbers:
@@ -163,8 +163,16 @@ class UrdfTree:
             axis = np.array(numbers.floats(axis_el, "xyz", "1 0 0", 3) if axis_el is not None else [1.0, 0.0, 0.0])
             if not axis.any():
                 raise ConfigError(f"{numbers.where(axis_el)} <axis> xyz: joint {j.get('name')!r}: must not be zero")
-            lo = numbers.floats(limit, "lower", "0", 1)[0] if limit is not None else 0.0
-            hi = numbers.floats(limit, "upper", "0", 1)[0] if limit is not None else 0.0
+            if kind == "continuous":  # URDF: a revolute joint without limits (a <limit> only sets effort/velocity)
+                lo, hi = -math.inf, math.inf
+            elif kind == "fixed":
+                lo = hi = 0.0
+            else:
+                lo, hi = numbers.floats(limit, "lower", None, 1)[0], numbers.floats(limit, "upper", None, 1)[0]
+                if lo > hi:
+                    raise ConfigError(
+                        f"{numbers.where(limit)} <limit> joint {j.get('name')!r}: lower {lo:g} is above upper {hi:g}"
+                    )
             joints.append(
                 UrdfJoint(
                     name=j.get("name"),
