@@ -92,7 +92,7 @@ def test_positives_meet_every_criterion_recomputed_independently(dataset, regist
             # The palm clear of the object (the whole surface and the view the IK sees), the hand of the table.
             for cloud in (points, arrays["points"].astype(float)):
                 assert ((cloud - T[:3, 3]) @ approach).min() >= labels.plan.palm_clearance - 1e-5
-            corners = gripper.box_corners_palm(workspace.actuators[row][None])
+            corners = gripper.collision_points_palm(workspace.actuators[row][None])
             assert (corners @ T[2, :3]).min() + T[2, 3] >= labels.plan.table_clearance - 1e-5
             pads = workspace.pads_palm[row] @ T[:3, :3].T
             assert np.all(-np.sum(pads * n, axis=1) >= -1e-5)  # every pad faces the surface it pushes

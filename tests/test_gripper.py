@@ -252,3 +252,55 @@ def test_an_arm_turns_a_continuous_joint_past_any_limit(tmp_path):
     solved, position_error, rotation_error = arm.ik(target, seeds=[q])
     assert abs(solved[-1]) > 2 * np.pi
     assert position_error < 1e-4 and rotation_error < 1e-4
+
+
+def test_every_collision_shape_kind_is_checked_against_the_table(tmp_path):
+    """Spheres, cylinders and meshes count for the table-clearance check as boxes do (before, only boxes did: a
+    gripper of other shapes silently had none)."""
+    import trimesh
+
+    from egbench.grasp.reach import hand_clearance_penalty
+
+    folder = _copy(tmp_path)
+    urdf = folder / "parallel_jaw.urdf"
+    text = urdf.read_text()
+    palm_box = '<collision><origin xyz="0 0 0.015"/><geometry><box size="0.04 0.13 0.03"/>'
+    finger_box = '<collision><origin xyz="0 0 0.03"/><geometry><box size="0.025 0.01 0.06"/>'
+    assert palm_box in text and text.count(finger_box) == 2
+    trimesh.creation.box(extents=(0.025, 0.01, 0.06)).export(folder / "finger.stl")
+    text = text.replace(palm_box, '<collision><origin xyz="0 0 0.015"/><geometry><sphere radius="0.02"/>')
+    text = text.replace(
+        finger_box, '<collision><origin xyz="0 0 0.03"/><geometry><cylinder radius="0.005" length="0.06"/>', 1
+    )
+    text = text.replace(finger_box, '<collision><origin xyz="0 0 0.03"/><geometry><mesh filename="finger.stl"/>', 1)
+    urdf.write_text(text)
+    g, reference = Gripper.load(folder), Gripper.load(REPO / "grippers" / "parallel_jaw")
+    points = g.collision_points_palm(g.open_actuators)[0]
+    sphere, cylinder, mesh = points[:26], points[26:58], points[58:]
+    # The palm frame sits 0.03 above the palm link's origin; the sphere's centre 0.015 above it.
+    np.testing.assert_allclose(np.linalg.norm(sphere - [0, 0, -0.015], axis=1), 0.02, atol=1e-12)
+    assert np.ptp(cylinder[:, 2]) == pytest.approx(0.06) and np.ptp(cylinder[:, 0]) == pytest.approx(0.01)
+    box_corners = reference.collision_points_palm(reference.open_actuators)[0][16:]  # the right finger's box
+    np.testing.assert_allclose(np.sort(mesh, axis=0), np.sort(box_corners, axis=0), atol=1e-8)  # STL: float32
+    down = np.diag([1.0, -1.0, -1.0, 1.0])  # approach along -z: fingers first towards the table
+    for height, penalty in ((0.5, 0.0), (0.05, 1.0)):  # the fingers reach 0.06 beyond the palm frame
+        T = down.copy()
+        T[2, 3] = height
+        assert hand_clearance_penalty(g, T, np.zeros((0, 3)), g.open_actuators, 0.005, 0.005) == penalty
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda t: t.replace("<collision>", "<!--").replace("</collision>", "-->"), r"no <collision> shapes"),
+        (lambda t: t.replace('<box size="0.025 0.01 0.06"/></geometry></collision>',
+                             '<mesh filename="gone.stl"/></geometry></collision>', 1),
+         r"link 'left_finger': collision mesh not found: .*gone.stl"),
+    ],
+)  # fmt: skip
+def test_a_hand_without_usable_collision_shapes_is_refused(tmp_path, change, message):
+    folder = _copy(tmp_path)
+    urdf = folder / "parallel_jaw.urdf"
+    urdf.write_text(change(urdf.read_text()))
+    with pytest.raises(ConfigError, match=message):
+        Gripper.load(folder)

@@ -90,9 +90,9 @@ def hand_clearance_penalty(
     gripper: Gripper, T_palm_world: np.ndarray, object_points: np.ndarray, actuators: np.ndarray, *clearances: float
 ) -> float:
     """0 when the hand is clear; else one per violation: the palm would sit in the object (an object point less than
-    ``palm_clearance`` in front of it), the hand's box (as planned and as opened for the approach) would reach below
-    ``table_clearance``, or the approach comes from below. ``clearances``: (palm_clearance, table_clearance), as
-    ``hand_clearance_penalties`` of one plan."""
+    ``palm_clearance`` in front of it), the hand's collision shapes (as planned and as opened for the approach)
+    would reach below ``table_clearance``, or the approach comes from below. ``clearances``: (palm_clearance,
+    table_clearance), as ``hand_clearance_penalties`` of one plan."""
     return float(hand_clearance_penalties(gripper, T_palm_world[None], object_points, actuators[None], *clearances)[0])
 
 
@@ -110,7 +110,7 @@ def hand_clearance_penalties(
     depth = np.einsum("pj,kj->kp", object_points, approach) - np.sum(t * approach, axis=1)[:, None]
     in_object = np.any(depth < palm_clearance, axis=1) if len(object_points) else np.zeros(len(R), bool)
     K = len(R)
-    corners = gripper.box_corners_palm(np.concatenate([actuators, gripper.pregrasp_actuators(actuators)]))
+    corners = gripper.collision_points_palm(np.concatenate([actuators, gripper.pregrasp_actuators(actuators)]))
     corners = corners.reshape(2, K, -1, 3).transpose(1, 0, 2, 3).reshape(K, -1, 3)
     lowest = np.einsum("kcj,kj->kc", corners, R[:, 2]).min(axis=1) + t[:, 2]
     return in_object.astype(float) + (lowest < table_clearance) + (approach[:, 2] > 0.2)

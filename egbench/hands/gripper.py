@@ -58,6 +58,19 @@ class Gripper:
         self.links, self.joints, self.root_link = tree.links, tree.joints, tree.root_link
         self.parent_joint, self.movable_joints = tree.parent_joint, tree.movable_joints
         self.collision_shapes = tree.collision_shapes
+        if not self.collision_shapes:
+            raise ConfigError(
+                f"{self.description_path}: no <collision> shapes: the hand would pass through the object and the "
+                "table (and no table-clearance check could be made)"
+            )
+        for link, kind, _, _, mesh in self.collision_shapes:
+            if kind not in collision.KINDS:
+                raise ConfigError(
+                    f"{self.description_path} link {link!r}: collision shape <{kind}> is not supported "
+                    f"({', '.join(collision.KINDS)})"
+                )
+            if kind == "mesh" and not Path(mesh).is_file():
+                raise ConfigError(f"{self.description_path} link {link!r}: collision mesh not found: {mesh}")
 
     def _check_names(self) -> None:
         where = f"{self.folder / 'gripper.yaml'}"
@@ -148,12 +161,18 @@ class Gripper:
         T = self.link_transforms(self.open_actuators[None])[self.spec.palm.link][0]
         return T @ make_transform(rpy_matrix(self.spec.palm.rpy), np.array(self.spec.palm.xyz))
 
-    def box_corners_palm(self, actuators: np.ndarray) -> np.ndarray:
-        """Corners of every collision box of the hand, in the palm frame: (B, A) → (B, K, 3). What must clear the
-        table (boxes are what authored grippers are made of; other shapes are left out)."""
+    @cached_property
+    def _collision_points(self) -> list[np.ndarray]:
+        return [collision.shape_points(kind, size, mesh, link) for link, kind, size, _, mesh in self.collision_shapes]
+
+    def collision_points_palm(self, actuators: np.ndarray) -> np.ndarray:
+        """Points of every collision shape of the hand (box corners, points on spheres and cylinder rims, mesh hull
+        vertices), in the palm frame: (B, A) → (B, K, 3). What must clear the table."""
         actuators = np.atleast_2d(actuators)
         frames = self.link_transforms(actuators)
-        return collision.box_corners_palm(self.collision_shapes, frames, invert(self.T_palm_root), len(actuators))
+        return collision.collision_points_palm(
+            self.collision_shapes, self._collision_points, frames, invert(self.T_palm_root), len(actuators)
+        )
 
     @cached_property
     def approach_palm(self) -> np.ndarray:
