@@ -69,3 +69,18 @@ def test_soft_finger_torsion_closes_an_antipodal_pinch():
         epsilon_quality(*tripod, np.zeros(3), R, mu=0.5, torsion=0.005)[0]
         >= epsilon_quality(*tripod, np.zeros(3), R, mu=0.5)[0]
     )
+
+
+def test_a_qhull_failure_is_nan_and_a_warning_not_a_silent_zero():
+    """A set whose wrenches span 6-D but which qhull cannot hull (here: torques of 1e300, from a tiny scale) has an
+    unknown quality: NaN and a warning naming the set, never 0 (which would read as "not force closure")."""
+    from egbench.grasp.metrics import EpsilonQhullWarning
+
+    points, normals = _ring(3)
+    good = epsilon_quality(points, normals, np.zeros(3), R, 0.5)
+    both = (np.concatenate([points, points]), np.concatenate([normals, normals]))
+    with pytest.warns(EpsilonQhullWarning, match=r"contact set \d: qhull failed \(QH\d+"):
+        q = epsilon_quality(*both, centre=np.zeros(3), scale=1e-300, mu=0.5)
+    assert np.all(np.isnan(q))
+    assert force_closure_share(points, normals, np.zeros(3), R, mus=(0.5,)) == {0.5: 1.0}
+    assert epsilon_quality(points, normals, np.zeros(3), R, 0.5)[0] == good[0] > 0  # ordinary sets unchanged

@@ -147,6 +147,7 @@ def write_plots(stats: DatasetStats, out_dir: Path) -> list[Path]:
         for name, g in sorted(stats.grippers.items()):
             for ax, values in zip(axes, (getattr(g, f"audit_{score}"), getattr(g, f"positive_{score}")), strict=True):
                 v = np.concatenate(values) if values else np.zeros(0)
+                v = v[np.isfinite(v)]  # ε is NaN where qhull failed: unknown, not plotted
                 if len(v):
                     ax.hist(v, bins=40, histtype="step", label=f"{name} ({len(v)})")
         axes[0].set_title(f"{title}: sampled candidates")

@@ -8,6 +8,8 @@ characteristic length, c the inward unit normals, ε = 0.01.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 GQS_VERSION = "gqs-v1"
@@ -109,6 +111,10 @@ def friction_cone_wrenches(
     return wrenches.reshape(K, -1, 6)
 
 
+class EpsilonQhullWarning(RuntimeWarning):
+    """ε could not be computed for a contact set (qhull failed, or its wrenches are not finite): it is NaN."""
+
+
 def epsilon_quality(
     points: np.ndarray,
     outward_normals: np.ndarray,
@@ -119,18 +125,36 @@ def epsilon_quality(
     torsion: float = 0.0,
 ) -> np.ndarray:
     """Ferrari–Canny Q1 for K contact sets (K, N, 3) → (K,): the radius of the largest ball around the origin inside
-    the convex hull of the contact wrenches (0 when the origin is outside: no force closure)."""
+    the convex hull of the contact wrenches (0 when the origin is outside: no force closure, or when the wrenches
+    span less than 6-D: a degenerate set).
+
+    NaN where qhull fails on a set whose wrenches do span 6-D (after a second try with joggled input): its quality
+    is unknown, not 0, and an ``EpsilonQhullWarning`` names the set and qhull's message. NaN is never ``> 0``, so
+    such a set never counts as force closure."""
     from scipy.spatial import ConvexHull, QhullError
 
     wrenches = friction_cone_wrenches(points, outward_normals, centre, scale, mu, edges, torsion)
     out = np.zeros(len(wrenches))
     for k, w in enumerate(wrenches):
+        if not np.all(np.isfinite(w)):
+            out[k] = np.nan
+            warnings.warn(EpsilonQhullWarning(f"contact set {k}: wrenches not finite; ε is NaN"), stacklevel=2)
+            continue
         if np.linalg.matrix_rank(w, tol=1e-9) < 6:
             continue  # the wrenches span less than the 6-D space: a disturbance in the missing direction wins
         try:
             hull = ConvexHull(w)
         except QhullError:
-            continue
+            try:
+                hull = ConvexHull(w, qhull_options="QJ")  # joggled: qhull's answer to precision trouble
+            except QhullError as exc:
+                out[k] = np.nan
+                message = next((line for line in str(exc).splitlines() if line.strip()), "qhull error")
+                warnings.warn(
+                    EpsilonQhullWarning(f"contact set {k}: qhull failed ({message}); ε is NaN (unknown), not 0"),
+                    stacklevel=2,
+                )
+                continue
         # Facets are a·x + b ≤ 0 with unit a; the origin's distance to each is -b, all positive iff it is inside.
         out[k] = max(0.0, float(np.min(-hull.equations[:, -1])))
     return out
