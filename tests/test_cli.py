@@ -278,3 +278,21 @@ def test_a_nan_urdf_is_refused_before_any_engine_loads_it(tmp_path, command):
     assert out.returncode == 2 and len(lines) == 1 and "Traceback" not in out.stderr
     assert f"{urdf}:12 <origin> xyz: must be finite" in lines[0] and "grippers.0.path" in lines[0]
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists() and not (tmp_path / "out").exists()
+
+
+@pytest.mark.mujoco
+def test_a_recording_that_cannot_be_written_is_named_in_the_run_and_counted_by_results(tmp_path):
+    """The trial's outcome stands; its missing recording is a warning naming the trial, a line after the table and
+    a count in `egbench results` (before, only the stored details said so)."""
+    suite = write_suite(tmp_path / "s.yaml", object_sets=[{"name": "primitives", "count": 1}])
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    (out_dir / "recordings").write_text("a file where the recordings folder goes")
+    run = egbench("run", suite, "--out", out_dir)
+    assert run.returncode == 0, run.stderr
+    warnings = [line for line in run.stdout.splitlines() if line.startswith("warning: trial ")]
+    assert len(warnings) == 2 and all("no recording:" in line for line in warnings), run.stdout
+    assert "2 trials have no recording (writing it failed; their outcomes are stored): first " in run.stdout
+    results = egbench("results", out_dir)
+    assert results.returncode == 0
+    assert "2 trials have no recording" in results.stdout

@@ -47,7 +47,7 @@ def run(
 
     from egbench.config.suite import load_suite
     from egbench.registry import Registry
-    from egbench.results.report import last_run_rows, notes, render_table, summarise
+    from egbench.results.report import last_run_rows, notes, recording_notes, render_table, summarise
     from egbench.results.runner import run_suite, sigterm_interrupts
     from egbench.results.store import ResultStore
 
@@ -71,7 +71,12 @@ def run(
         console.print(f"{loaded.suite.name}: {total} trials, {skipped} already finished in {out_dir}")
         state["task"] = progress.add_task(loaded.suite.name, total=total - skipped, success="-")
 
+    no_recording: list[tuple[str, str]] = []
+
     def on_result(result) -> None:
+        if error := result.details.get("recording_error"):
+            no_recording.append((result.trial_id, error))
+            console.print(f"warning: trial {result.trial_id}: no recording: {error}", markup=False, highlight=False)
         state["n"] += 1
         state["ok"] += int(result.success)
         progress.update(state["task"], advance=1, success=f"{state['ok']}/{state['n']}")
@@ -93,7 +98,7 @@ def run(
     store.close()
     summaries = summarise(rows)
     console.print(render_table(summaries))
-    for line in notes(summaries, hidden):
+    for line in notes(summaries, hidden) + recording_notes(no_recording):
         console.print(line, markup=False, highlight=False)
     console.print(f"results: {out_dir / 'results.sqlite'}")
     if summary.errors:
@@ -138,7 +143,16 @@ def results(
     ] = False,
 ) -> None:
     """Summarise a run: trials, success rate, mean GQS, IK error, failure reasons and errors per configuration."""
-    from egbench.results.report import failure_rows, last_run_rows, notes, render_table, summarise, to_markdown
+    from egbench.results.report import (
+        failure_rows,
+        last_run_rows,
+        notes,
+        recording_failures,
+        recording_notes,
+        render_table,
+        summarise,
+        to_markdown,
+    )
     from egbench.results.store import ResultStore
 
     store = ResultStore(out, create=False)
@@ -149,7 +163,7 @@ def results(
         typer.echo(to_markdown(summaries))
     else:
         _console().print(render_table(summaries))
-    for line in notes(summaries, hidden):
+    for line in notes(summaries, hidden) + recording_notes(recording_failures(rows)):
         typer.echo(line)
     failed = failure_rows(rows)
     if failed and failures:

@@ -142,6 +142,27 @@ def notes(summaries: list[GroupSummary], hidden: int = 0) -> list[str]:
     return lines
 
 
+def recording_failures(rows: Iterable[dict[str, Any]]) -> list[tuple[str, str]]:
+    """(trial id, why) of every trial whose outcome is stored but whose recording could not be written."""
+    out = []
+    for row in rows:
+        error = json.loads(row["payload_json"]).get("details", {}).get("recording_error")
+        if error:
+            out.append((row["trial_id"], error))
+    return out
+
+
+def recording_notes(failures: list[tuple[str, str]]) -> list[str]:
+    """One line for trials without a recording (their outcomes stand), naming the first and why."""
+    if not failures:
+        return []
+    trial_id, error = failures[0]
+    return [
+        f"{len(failures)} trials have no recording (writing it failed; their outcomes are stored): "
+        f"first {trial_id}: {error}"
+    ]
+
+
 def _columns(summaries: list[GroupSummary]) -> list[str]:
     config = ["config"] if mixed(summaries) else []
     return [*GROUP_BY, *config, "trials", "success", "mean GQS", "IK err (mm)", "failures", "errors"]
