@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import importlib.metadata as md
+import importlib.util
 import os
 from collections.abc import Iterable
 from typing import Any
@@ -118,7 +119,32 @@ class Registry:
             self.get(kind, name)
         except PluginLoadError as exc:
             return f"failed: {exc.__cause__!r}" if exc.__cause__ else f"failed: {exc}"
+        if missing := self.missing_requirements(kind, name):
+            return f"missing: {', '.join(missing)}"
         return "ok"
+
+    def missing_requirements(self, kind: str, name: str) -> list[str]:
+        """What a loaded plugin declares it imports when first used (its ``requires``: module names, each with an
+        optional install hint after a space) and is not installed: a plugin that lists fine but cannot run."""
+        plugin = self.get(kind, name)
+        missing = []
+        for requirement in getattr(plugin, "requires", ()):
+            module, _, hint = requirement.partition(" ")
+            try:
+                found = importlib.util.find_spec(module) is not None
+            except (ImportError, ValueError):
+                found = False
+            if not found:
+                missing.append(f"{module} ({hint})" if hint else module)
+        return missing
+
+    def check_requirements(self, kind: str, name: str, where: str = "") -> None:
+        """A one-line ``PluginLoadError`` for a plugin whose declared dependencies are not installed."""
+        if missing := self.missing_requirements(kind, name):
+            raise PluginLoadError(
+                f"{where + ' ' if where else ''}{kind[:-1].replace('_', ' ')} {name!r} needs {', '.join(missing)}, "
+                "which is not installed"
+            )
 
     def _entry_point(self, kind: str, name: str) -> md.EntryPoint:
         eps = self._entry_points[_check_kind(kind)]

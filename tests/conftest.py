@@ -22,6 +22,23 @@ def shared_assets() -> Path:
     return SHARED_ASSETS
 
 
+def require_learning(*modules: str) -> None:
+    """Skip a test module whose learning stack (torch, torchrl, ...) is missing, saying which and how to install it;
+    under EGBENCH_REQUIRE_LEARNING=1 (CI with the `learning` extra) fail instead of skipping."""
+    import importlib.util
+
+    missing = [m for m in modules if importlib.util.find_spec(m) is None]
+    if not missing:
+        return
+    why = (
+        f"{', '.join(missing)} not installed (pip install 'egbench[learning]'; `egbench plugins` shows the plugins "
+        "that need it as 'missing')"
+    )
+    if os.environ.get("EGBENCH_REQUIRE_LEARNING") == "1":
+        pytest.fail(f"EGBENCH_REQUIRE_LEARNING=1 but {why}", pytrace=False)
+    pytest.skip(f"{why}; set EGBENCH_REQUIRE_LEARNING=1 to fail", allow_module_level=True)
+
+
 @pytest.fixture(scope="session")
 def rerun_cli() -> str:
     """The rerun CLI of the environment running the tests (its bin folder need not be on PATH)."""
@@ -58,6 +75,26 @@ def registered(kind: str) -> list[str]:
     from egbench.registry import Registry
 
     return Registry.default().names(kind)
+
+
+ENGINE_MARKS = {"mujoco": pytest.mark.mujoco, "pybullet": pytest.mark.pybullet, "sapien": pytest.mark.sapien}
+
+
+def simulators(exclude: tuple[str, ...] = ()) -> list:
+    """Registered simulators as parameters carrying their engine's marker (``-m "not sapien"`` deselects them)."""
+    return [
+        pytest.param(name, marks=ENGINE_MARKS.get(name, ()), id=name)
+        for name in registered("simulators")
+        if name not in exclude
+    ]
+
+
+def every_engine(test):
+    """Marks a test that runs every registered simulator at once with each engine's marker."""
+    for name in registered("simulators"):
+        if name in ENGINE_MARKS:
+            test = ENGINE_MARKS[name](test)
+    return test
 
 
 def write_suite(path: Path, **fields) -> Path:

@@ -4,12 +4,12 @@
 
 import numpy as np
 import pytest
-from conftest import REPO, registered, write_suite
+from conftest import REPO, every_engine, registered, simulators, write_suite
 
 from egbench.config.presets import resolve_protocol
 from egbench.hands.workspace import chamfer
 
-OTHER_BACKENDS = [name for name in registered("simulators") if name != "mujoco"]
+OTHER_BACKENDS = simulators(exclude=("mujoco",))
 
 
 @pytest.mark.mujoco
@@ -76,7 +76,7 @@ def test_the_same_seed_settles_the_object_in_the_same_pose_as_mujoco(simulator, 
     assert np.mean((offsets[:, 0] < 1.0) & (offsets[:, 1] < 1.0)) >= 0.8, offsets
 
 
-@pytest.mark.parametrize("simulator", registered("simulators"))
+@pytest.mark.parametrize("simulator", simulators())
 def test_a_trial_runs_end_to_end_and_records_the_physics_settings(simulator, tmp_path, registry):
     from egbench.config.suite import expand, load_suite
     from egbench.results.workers import WorkerContext
@@ -88,29 +88,30 @@ def test_a_trial_runs_end_to_end_and_records_the_physics_settings(simulator, tmp
     assert result.backend["timestep"] > 0 and result.backend["solver"] and result.backend["gripper_friction"] > 0
 
 
+@every_engine
 def test_compare_pairs_the_same_trials_across_every_backend(tmp_path, registry):
     from egbench.config.suite import load_suite
     from egbench.results.compare import compare_backends, to_markdown
     from egbench.results.runner import run_suite
     from egbench.results.store import ResultStore
 
-    simulators = registered("simulators")
-    suite = write_suite(tmp_path / "s.yaml", simulators=simulators, object_sets=[{"name": "primitives", "count": 1}])
+    engines = registered("simulators")
+    suite = write_suite(tmp_path / "s.yaml", simulators=engines, object_sets=[{"name": "primitives", "count": 1}])
     run_suite(load_suite(suite), tmp_path / "out", registry, record=False)
     store = ResultStore(tmp_path / "out", create=False)
     comparison = compare_backends(store.rows())
     store.close()
-    assert comparison.simulators == sorted(simulators)
+    assert comparison.simulators == sorted(engines)
     assert all(n == 2 for _, n in comparison.agreement.values()), comparison.agreement
     (cells,) = comparison.success.values()
-    assert {sim: n for sim, (_, n) in cells.items()} == dict.fromkeys(simulators, 2)
+    assert {sim: n for sim, (_, n) in cells.items()} == dict.fromkeys(engines, 2)
     for sim in simulators:
         assert float(comparison.settings[sim]["timestep"]) > 0 and comparison.settings[sim]["solver"]
     report = to_markdown(comparison)
     assert all(f"| {sim}" in report or f" {sim} |" in report for sim in simulators)
 
 
-@pytest.mark.parametrize("simulator", registered("simulators"))
+@pytest.mark.parametrize("simulator", simulators())
 def test_a_trial_outcome_does_not_depend_on_the_trials_before_it(simulator, tmp_path, registry):
     from egbench.config.suite import expand, load_suite
     from egbench.results.workers import WorkerContext

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import REPO, registered, write_suite
+from conftest import REPO, simulators, write_suite
 
 from egbench.geometry import make_transform
 from egbench.hands.arm import Arm
@@ -35,7 +35,7 @@ def test_poses_beyond_reach_are_unreachable(ur5):
     assert not ur5.reached(ur5.ik(make_transform(TOOL_DOWN, np.array([1.2, 0.0, 0.2]))))
 
 
-@pytest.mark.parametrize("simulator", registered("simulators"))
+@pytest.mark.parametrize("simulator", simulators())
 def test_the_mounted_hand_follows_the_arm_in_every_backend(simulator, ur5, camera, registry):
     from egbench.geometry import apply
     from egbench.hands.folders import resolve_gripper
@@ -56,7 +56,7 @@ def test_the_mounted_hand_follows_the_arm_in_every_backend(simulator, ur5, camer
     assert error.max() < 1e-3, error
 
 
-@pytest.mark.parametrize("simulator", registered("simulators"))
+@pytest.mark.parametrize("simulator", simulators())
 def test_gripper_on_the_ur5_runs_trials_and_lifts(simulator, tmp_path, registry):
     from egbench.config.suite import expand, load_suite
     from egbench.results.workers import WorkerContext

@@ -4,11 +4,9 @@ call a third-party backend's tests make, see docs/plugins.md), and the backends 
 import functools
 
 import pytest
-from conftest import registered
+from conftest import ENGINE_MARKS, every_engine, registered
 
 from egbench.testing import check_backend
-
-MARKS = {"mujoco": pytest.mark.mujoco, "pybullet": pytest.mark.pybullet, "sapien": pytest.mark.sapien}
 
 # Every check runs for every pairing: a defect the kit finds in a built-in backend is fixed, or its pairing gets a
 # strict xfail that states the measured numbers (the kit found two so far, both fixed: SAPIEN's wrist weld let the
@@ -40,7 +38,7 @@ def _pairings(grippers, arm=None, marks=()):
             simulator,
             gripper,
             arm,
-            marks=[*marks, *([MARKS[simulator]] if simulator in MARKS else [])],
+            marks=[*marks, *([ENGINE_MARKS[simulator]] if simulator in ENGINE_MARKS else [])],
             id=_id(simulator, gripper, arm),
         )
         for simulator in registered("simulators")
@@ -65,6 +63,7 @@ def test_backend_with_the_gripper_on_an_arm_passes_the_conformance_kit(simulator
     _run_kit(simulator, gripper_name, arm_name, registry)
 
 
+@every_engine
 @pytest.mark.parametrize("gripper_name", registered("grippers"))
 def test_fingertips_agree_across_backends_within_a_millimetre(gripper_name, camera, registry):
     import numpy as np

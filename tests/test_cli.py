@@ -104,6 +104,7 @@ def test_a_corrupt_store_is_one_line(tmp_path):
     assert "Traceback" not in out.stderr
 
 
+@pytest.mark.sapien
 def test_sapien_without_a_render_device_says_so_in_one_line_with_the_fix(tmp_path):
     import os
 

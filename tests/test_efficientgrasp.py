@@ -5,8 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import require_learning
 
-torch = pytest.importorskip("torch")
+require_learning("torch")
+
+import torch  # noqa: E402
 
 from egbench_efficientgrasp import ops  # noqa: E402
 from egbench_efficientgrasp.networks import (  # noqa: E402

@@ -104,15 +104,18 @@ def test_suite_runs_with_the_example_plugins(site: Path, tmp_path: Path) -> None
     assert proc.returncode == 0, proc.stdout + proc.stderr
     db = sqlite3.connect(out / "results.sqlite")
     try:
-        rows = db.execute("SELECT generator, object_set, payload_json FROM trials").fetchall()
+        rows = db.execute("SELECT generator, object_set, failure, payload_json FROM trials").fetchall()
     finally:
         db.close()
     assert len(rows) == 1, rows
-    generator, object_set, payload = rows[0]
+    generator, object_set, failure, payload = rows[0]
     assert (generator, object_set) == ("antipodal_example", "cubes_example")
-    # Success is not required, but the example's own code must not have raised during the trial.
+    # Success is not required, but the trial must have gone through the example's code to an outcome: no error
+    # (an EgbenchError the example raised included), the generator proposed sets, and the plan was executed.
     details = json.loads(payload)["details"]
-    assert "egbench_example" not in details.get("traceback", ""), details["traceback"]
+    assert "error" not in details and "traceback" not in details, details
+    assert failure in (None, "collision_on_approach", "no_contact", "slipped"), (failure, details)
+    assert details["proposed_gqs"] > 0 and details["sim_steps"] > 0, details
 
 
 def test_generator_is_deterministic_and_fits_every_gripper(site: Path, tmp_path: Path) -> None:

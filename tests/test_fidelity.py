@@ -7,7 +7,7 @@ import functools
 
 import numpy as np
 import pytest
-from conftest import registered
+from conftest import simulators
 
 from egbench.backend.conformance import conformance_objects, resting_pose
 from egbench.config.presets import ProtocolSettings, resolve_protocol
@@ -20,8 +20,7 @@ from egbench.trial.judge import judge
 from egbench.trial.observe import settle
 from egbench.trial.trace import Trace
 
-MARKS = {"mujoco": pytest.mark.mujoco, "pybullet": pytest.mark.pybullet, "sapien": pytest.mark.sapien}
-SIMULATORS = [pytest.param(name, marks=MARKS.get(name, ())) for name in registered("simulators")]
+SIMULATORS = simulators()
 V2 = "efficientgrasp-v2"
 
 

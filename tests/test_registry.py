@@ -150,3 +150,41 @@ def test_every_core_package_ships():
     listed = set(tomllib.loads((repo / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(repo).parts) for p in (repo / "egbench").rglob("__init__.py")}
     assert found <= listed, sorted(found - listed)
+
+
+_HIDE_TORCH = """
+import importlib.abc, sys
+class _NoTorch(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name == "torch" or name.startswith("torch."):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+sys.meta_path.insert(0, _NoTorch())
+sys.argv = ["egbench", *sys.argv[1:]]
+from egbench.cli import main
+main()
+"""
+
+
+def test_a_plugin_whose_heavy_dependency_is_missing_is_listed_and_refused_as_such(tmp_path):
+    """Without torch, `egbench plugins` shows sac and efficientgrasp as missing it (not "ok"), and a suite that uses
+    one is refused by validate in one line naming the file, the field and the install command."""
+    import subprocess
+    import sys
+
+    from conftest import REPO, write_suite
+
+    def egbench(*args):
+        command = [sys.executable, "-c", _HIDE_TORCH, *map(str, args)]
+        return subprocess.run(command, capture_output=True, text=True, cwd=REPO, timeout=300)
+
+    out = egbench("plugins")
+    assert out.returncode == 0, out.stderr
+    rows = {line.split("│")[1].strip(): line for line in out.stdout.splitlines() if line.count("│") >= 5}
+    for name in ("sac", "efficientgrasp"):
+        assert "missing: torch (pip install 'egbench[learning]')" in rows[name], rows[name]
+    assert rows["analytic"].split("│")[5].strip() == "ok"
+    suite = write_suite(tmp_path / "s.yaml", ik_solvers=["sac"])
+    out = egbench("validate", suite)
+    lines = out.stderr.strip().splitlines()
+    assert out.returncode != 0 and len(lines) == 1 and "Traceback" not in out.stderr, out.stderr
+    assert f"{suite}:" in lines[0] and "ik_solvers.0: ik solver 'sac' needs torch" in lines[0], lines[0]

@@ -6,12 +6,12 @@ import shutil
 
 import numpy as np
 import pytest
-from conftest import write_suite
+from conftest import require_learning, write_suite
 
-torch = pytest.importorskip("torch")
-pytest.importorskip("torchrl")
+require_learning("torch", "torchrl", "gymnasium")
 
 import gymnasium  # noqa: E402
+import torch  # noqa: E402
 
 from egbench.errors import ConfigError  # noqa: E402
 from egbench.hands.folders import gripper_by_name_or_folder  # noqa: E402

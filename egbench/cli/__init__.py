@@ -240,6 +240,7 @@ def view(
 @app.command()
 def plugins() -> None:
     """List installed plugins: name, group, distribution, version and whether it loads."""
+    from rich.markup import escape
     from rich.table import Table
 
     from egbench.registry import GROUPS, Registry
@@ -251,7 +252,8 @@ def plugins() -> None:
     for kind in GROUPS:
         for name in registry.names(kind):
             info = registry.info(kind, name)
-            table.add_row(name, info.group, info.distribution, info.version, registry.load_status(kind, name))
+            status = escape(registry.load_status(kind, name))  # "[learning]" is text, not rich markup
+            table.add_row(name, info.group, info.distribution, info.version, status)
     console = _console()
     console.print(table)
     for conflict in registry.conflicts:

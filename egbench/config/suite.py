@@ -147,6 +147,7 @@ def check_plugin_options(
     """Validate a plugin's options against its own Config; errors carry the file, line and field path ``loc``.
     With ``base``, relative path options resolve against it (a suite's: the suite file's folder)."""
     plugin = registry.get(kind, ref.name)
+    registry.check_requirements(kind, ref.name, f"{loaded.where(*loc)} {'.'.join(map(str, loc))}:")
     config_cls = getattr(plugin, "Config", None)
     if config_cls is None:
         if ref.options:
