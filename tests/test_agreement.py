@@ -76,6 +76,21 @@ def test_the_same_seed_settles_the_object_in_the_same_pose_as_mujoco(simulator, 
     assert np.mean((offsets[:, 0] < 1.0) & (offsets[:, 1] < 1.0)) >= 0.8, offsets
 
 
+def _judged(result, registry) -> str | None:
+    from egbench.config.presets import ProtocolSettings
+    from egbench.hands.folders import resolve_gripper
+    from egbench.trial.judge import judge
+    from egbench.trial.types import ExecutionOutcome
+
+    d = result.details
+    outcome = ExecutionOutcome(
+        d["displacement_on_approach_m"], d["fingers_after_close"], d["fingers_at_end"], d["object_lift_m"],
+        result.failure == "sim_unstable", np.zeros((0, 3)), d["sim_steps"],
+    )  # fmt: skip
+    settings = ProtocolSettings.model_validate(result.spec.protocol)
+    return judge(outcome, resolve_gripper(registry, result.spec.gripper), settings)
+
+
 @pytest.mark.parametrize("simulator", simulators())
 def test_a_trial_runs_end_to_end_and_records_the_physics_settings(simulator, tmp_path, registry):
     from egbench.config.suite import expand, load_suite
@@ -83,7 +98,10 @@ def test_a_trial_runs_end_to_end_and_records_the_physics_settings(simulator, tmp
 
     spec = expand(load_suite(write_suite(tmp_path / "s.yaml", simulators=[simulator])), registry)[0]
     result = WorkerContext(registry).run(spec, tmp_path, record=True)
-    assert not (result.failure or "").startswith("error:"), result.details
+    # The plan is executed (the first primitive, a box, is in reach of the jaw in every backend) and the stored
+    # outcome is the success rule applied to the trial's own observations.
+    assert result.failure not in ("ik_unreachable", "generator_empty") and result.details["sim_steps"] > 0
+    assert result.failure == _judged(result, registry), result.details
     assert result.backend["backend"] == simulator and result.recording
     assert result.backend["timestep"] > 0 and result.backend["solver"] and result.backend["gripper_friction"] > 0
 

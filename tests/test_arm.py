@@ -74,7 +74,11 @@ def test_gripper_on_the_ur5_runs_trials_and_lifts(simulator, tmp_path, registry)
     context = WorkerContext(registry)
     results = [context.run(s, None, record=False) for s in specs]
     context.close()
-    assert any(r.success for r in results), [(r.failure, r.details) for r in results]
+    # Round primitives in reach of the UR5: the arm follows the wrist, the jaw closes on and lifts each one with both
+    # fingers (measured: all three in every backend, lifted 9.5-10 cm of the 10 cm lift).
+    assert [r.failure for r in results] == [None] * len(results), [(r.failure, r.details) for r in results]
+    for r in results:
+        assert r.details["object_lift_m"] >= 0.05 and r.details["fingers_at_end"] == 2, r.details
 
 
 def test_unknown_arm_is_named(tmp_path, registry):

@@ -53,14 +53,11 @@ def test_one_full_trial_end_to_end_with_recording(tmp_path, registry, rerun_cli)
         tmp_path, registry, object_sets=[{"name": "primitives", "count": 1, "options": {"shapes": ["cylinder"]}}]
     )
     result = WorkerContext(registry).run(spec, tmp_path, record=True)
-    assert result.failure is None or result.failure in {
-        "ik_unreachable",
-        "collision_on_approach",
-        "no_contact",
-        "slipped",
-        "sim_unstable",
-        "generator_empty",
-    }, result.details
+    # The random generator and the analytic IK close the jaw across a standing cylinder: it is lifted with both
+    # fingers and held (measured: 9.98 cm of the 10 cm lift, the object pushed 5e-9 m on the approach).
+    assert result.failure is None, (result.failure, result.details)
+    assert result.details["object_lift_m"] >= 0.05 and result.details["fingers_at_end"] == 2, result.details
+    assert result.details["displacement_on_approach_m"] < 0.02, result.details
     assert set(result.timings_s) >= {"settle", "observe", "propose", "ik"}
     assert result.backend["backend"] == "mujoco" and result.backend["timestep"] == pytest.approx(0.002)
     assert 0 < result.gqs <= 1
@@ -70,8 +67,9 @@ def test_one_full_trial_end_to_end_with_recording(tmp_path, registry, rerun_cli)
     assert verify.returncode == 0, verify.stderr
 
 
-def test_parallel_jaw_lifts_some_primitive(tmp_path, registry):
-    """Random contacts + analytic IK must lift at least one of five primitives with the parallel jaw."""
+def test_parallel_jaw_lifts_the_round_primitives(tmp_path, registry):
+    """Random contacts + analytic IK lift every round primitive (cylinder, sphere, capsule, ellipsoid) with the
+    parallel jaw; the box is closed on and, as measured, slips (a corner grasp): an executed outcome either way."""
     from egbench.config.suite import expand, load_suite
     from egbench.results.workers import WorkerContext
 
@@ -80,7 +78,10 @@ def test_parallel_jaw_lifts_some_primitive(tmp_path, registry):
     )
     context = WorkerContext(registry)
     results = [context.run(s, None, record=False) for s in expand(load_suite(path), registry)]
-    assert any(r.success for r in results), [(r.spec.object_name, r.failure, r.details) for r in results]
+    outcomes = {r.spec.object_name.split("_")[0]: r.failure for r in results}
+    assert outcomes.keys() == {"box", "cylinder", "sphere", "capsule", "ellipsoid"}, outcomes
+    assert all(outcomes[shape] is None for shape in ("cylinder", "sphere", "capsule", "ellipsoid")), outcomes
+    assert outcomes["box"] in (None, "slipped"), outcomes  # the fingers closed on it: never a plan or contact miss
     lifted = [r for r in results if r.success]
     assert all(r.details["object_lift_m"] >= 0.05 and r.details["fingers_at_end"] == 2 for r in lifted)
 
