@@ -135,3 +135,23 @@ def test_outcome_does_not_depend_on_recording_or_on_what_ran_before(tmp_path, re
     recorded = reused.run(specs[1], tmp_path, record=True)
     key = lambda r: (r.success, r.failure, r.gqs, r.ik_error_mm, r.details.get("sim_steps"))  # noqa: E731
     assert key(fresh) == key(recorded)
+
+
+def test_mujoco_warnings_go_to_the_run_folder_never_the_working_folder(tmp_path, monkeypatch, registry, camera):
+    """MuJoCo writes MUJOCO_LOG.TXT into the working folder for each warning unless a handler is installed: the
+    backend's handler appends to the run's engines.log (egbench run and data generate name the folder)."""
+    import mujoco
+
+    from egbench.backend.logs import logs_in
+    from egbench.hands.folders import resolve_gripper
+
+    monkeypatch.chdir(tmp_path)
+    scene = registry.get("simulators", "mujoco")().make_scene(resolve_gripper(registry, "parallel_jaw"), camera)
+    out = tmp_path / "out"
+    out.mkdir()
+    with logs_in(out) as log:
+        scene.data.qvel[:] = np.nan  # what a blown-up simulation does: MuJoCo warns and resets
+        mujoco.mj_step(scene.model, scene.data)
+    scene.close()
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    assert "mujoco [pid" in log.read_text() and "Nan, Inf or huge value in QVEL" in log.read_text()

@@ -45,6 +45,7 @@ def run(
     """Run a suite; trials already in the output directory's store are skipped."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+    from egbench.backend.logs import logs_in
     from egbench.config.suite import load_suite
     from egbench.registry import Registry
     from egbench.results.report import last_run_rows, notes, recording_notes, render_table, summarise
@@ -81,7 +82,7 @@ def run(
         state["ok"] += int(result.success)
         progress.update(state["task"], advance=1, success=f"{state['ok']}/{state['n']}")
 
-    with sigterm_interrupts() as termination, progress:
+    with sigterm_interrupts() as termination, progress, logs_in(out_dir):
         summary = run_suite(
             loaded,
             out_dir,

@@ -40,6 +40,7 @@ def generate(
     """Render every (gripper, object, view) as a trial observes it and store its labelled contact sets."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+    from egbench.backend.logs import logs_in
     from egbench.cli import _console
     from egbench.dataset.generate import generate as run_generate
     from egbench.dataset.spec import load_spec, spec_from_data, spec_json
@@ -73,7 +74,7 @@ def generate(
         state["positives"] += entry["counts"].get("positives", 0)
         progress.update(state["task"], advance=1, positives=state["positives"])
 
-    with progress:
+    with progress, logs_in(out):
         summary = run_generate(loaded, out, workers=workers, on_start=on_start, on_view=on_view)
     console.print(
         f"generated {summary.generated} views in {summary.seconds:.1f} s, skipped {summary.skipped}; {out}/index.jsonl"

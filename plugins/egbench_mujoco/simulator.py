@@ -10,6 +10,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.backend.kit import SceneKit
+from egbench.backend.logs import engine_message
 from egbench.errors import SimulatorUnavailableError
 from egbench.geometry import quat_wxyz
 from egbench.hands.arm import Arm
@@ -36,6 +37,16 @@ class MujocoConfig(BaseModel):
     )
 
 
+def _mujoco_warning(message: str) -> None:
+    engine_message("mujoco", message)
+
+
+def _route_warnings(mujoco) -> None:
+    """MuJoCo's warnings to the run's engines.log (with a handler installed it writes no MUJOCO_LOG.TXT into the
+    working folder)."""
+    mujoco.set_mju_user_warning(_mujoco_warning)
+
+
 class MujocoSimulator:
     Config = MujocoConfig
 
@@ -54,6 +65,7 @@ class MujocoScene(SceneKit):
         choose_gl_backend()
         import mujoco
 
+        _route_warnings(mujoco)
         self._mj = mujoco
         self.config = config
         self._renderer = None
