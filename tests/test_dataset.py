@@ -275,3 +275,26 @@ def test_generate_from_the_command_line_without_a_spec(tmp_path):
     again = egbench("data", "generate", "--grippers", "parallel_jaw", "--objects", "primitives:sphere_002",
                     "--seed", "5", "--out", out)  # fmt: skip
     assert again.returncode == 0 and "1 already in" in again.stdout and "generated 0 views" in again.stdout
+
+
+def test_a_dataset_specs_relative_paths_resolve_against_the_spec_file(tmp_path, registry, monkeypatch):
+    """A YCB root and a gripper folder given relative to the spec are found from any working folder."""
+    from test_suite import _tiny_ycb
+
+    from egbench.dataset.spec import split_objects
+
+    _tiny_ycb(tmp_path / "assets" / "ycb")
+    shutil.copytree(REPO / "grippers" / "parallel_jaw", tmp_path / "assets" / "jaw")
+    (tmp_path / "specs").mkdir()
+    splits = {"train": {"object_sets": [{"name": "ycb", "options": {"root": "../assets/ycb"}}], "views": 1}}
+    grippers = [{"name": "parallel_jaw", "path": "../assets/jaw"}]
+    path = write_spec(tmp_path / "specs" / "spec.yaml", grippers=grippers, splits=splits)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    monkeypatch.delenv("EGBENCH_YCB_ROOT", raising=False)
+    spec = load_spec(path)
+    ((object_set, name, options),) = split_objects(spec, registry)["train"]
+    assert (object_set, name) == ("ycb", "001_box")
+    assert options["root"] == str((tmp_path / "assets" / "ycb").resolve())
+    assert gripper_hashes(spec, registry).keys() == {"parallel_jaw"}

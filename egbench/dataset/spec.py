@@ -142,6 +142,13 @@ class LoadedSpec:
         return hashlib.sha256(self.spec.model_dump_json().encode()).hexdigest()[:12]
 
     @property
+    def base(self) -> Path | None:
+        """The folder relative paths in the spec resolve against: the spec file's (None for a spec from the
+        command line: the working folder)."""
+        source = Path(self.source)
+        return source.parent if source.is_file() else None
+
+    @property
     def settings(self) -> ProtocolSettings:
         try:
             return resolve_protocol(self.spec.protocol, self.spec.overrides)
@@ -198,7 +205,7 @@ def split_objects(loaded: LoadedSpec, registry: Registry) -> dict[str, list[tupl
                 registry.check_name("object_sets", ref.name)
             except ConfigError as exc:
                 raise ConfigError(f"{loaded.where(*field, i, 'name')} {'.'.join(field)}.{i}.name: {exc}") from exc
-            options = check_plugin_options(loaded, registry, "object_sets", (*field, i), ref)
+            options = check_plugin_options(loaded, registry, "object_sets", (*field, i), ref, loaded.base)
             names = select_objects(registry, ref, options, loaded.spec.seed, loaded.where(*field, i))
             for name in names:
                 other = owner.setdefault((ref.name, name), split_name)
