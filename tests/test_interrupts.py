@@ -139,3 +139,52 @@ def test_a_hung_trial_times_out_and_the_run_goes_on(tmp_path):
     assert failures.count("error:timeout") == 1
     assert not any(f and f.startswith("error:") and f != "error:timeout" for f in failures)
     assert _left_over(proc.pid) == []
+
+
+def test_ctrl_c_to_the_process_group_stops_the_run_and_its_workers(tmp_path):
+    """What a terminal's Ctrl-C does: SIGINT to every process of the group, run and workers alike."""
+    proc, out = _start(tmp_path)
+    _wait_for(proc, lambda: len(_rows(out)) >= 1 and len(_workers(proc.pid)) == 2, "a first stored trial")
+    os.killpg(proc.pid, signal.SIGINT)
+    assert proc.wait(timeout=PATIENCE_S) == 128 + signal.SIGINT
+    assert _left_over(proc.pid) == []
+    log = (tmp_path / "log.txt").read_text()
+    assert "Traceback" not in log and log.count("interrupted (Ctrl-C): every finished trial is stored") == 1
+    rows = _rows(out)
+    assert len(rows) >= 1 and not any(failure and failure.startswith("error:") for _, failure in rows)
+
+
+def _shards(out: Path) -> list[Path]:
+    return sorted((out / "shards").rglob("*.npz")) if (out / "shards").is_dir() else []
+
+
+def test_kill_9_of_data_generate_leaves_no_worker_and_the_rerun_loses_or_repeats_no_view(tmp_path):
+    import yaml
+
+    spec = {
+        "name": "killed",
+        "seed": 3,
+        "grippers": ["parallel_jaw"],
+        "overrides": {"hold_s": 1.0},
+        "splits": {"train": {"object_sets": [{"name": "primitives", "count": 4}], "views": 1}},
+        "labels": {"candidates": 256, "max_checked": 8, "audit": 2},
+    }
+    path = tmp_path / "spec.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    out = tmp_path / "data"
+    cmd = [*CLI, "data", "generate", "--spec", str(path), "--out", str(out), "--workers", "2"]
+    with (tmp_path / "log.txt").open("w") as log:
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    _wait_for(proc, lambda: len(_shards(out)) >= 1 and len(_workers(proc.pid)) == 2, "a first shard")
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert _left_over(proc.pid) == []
+    done = {p: p.read_bytes() for p in _shards(out)}
+    rerun = subprocess.run(cmd, capture_output=True, text=True, timeout=PATIENCE_S)
+    assert rerun.returncode == 0, rerun.stdout + rerun.stderr
+    assert f"{len(done)} already in" in rerun.stdout
+    index = [json.loads(line) for line in (out / "index.jsonl").read_text().splitlines()]
+    keys = [entry["key"] for entry in index]
+    assert len(keys) == 4 and len(set(keys)) == 4  # every view once
+    assert len(_shards(out)) == 4 and not list(out.rglob("*.tmp"))
+    assert all(p.read_bytes() == data for p, data in done.items())  # what was finished is kept as it was

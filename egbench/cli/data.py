@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 from typing import Annotated
 
@@ -44,6 +45,7 @@ def generate(
     from egbench.cli import _console
     from egbench.dataset.generate import generate as run_generate
     from egbench.dataset.spec import load_spec, spec_from_data, spec_json
+    from egbench.results.runner import sigterm_interrupts
 
     if spec is not None:
         if grippers or objects:
@@ -74,14 +76,15 @@ def generate(
         state["positives"] += entry["counts"].get("positives", 0)
         progress.update(state["task"], advance=1, positives=state["positives"])
 
-    with progress, logs_in(out):
+    with sigterm_interrupts() as termination, progress, logs_in(out):
         summary = run_generate(loaded, out, workers=workers, on_start=on_start, on_view=on_view)
     console.print(
         f"generated {summary.generated} views in {summary.seconds:.1f} s, skipped {summary.skipped}; {out}/index.jsonl"
     )
     if summary.interrupted:
-        console.print("interrupted: finished shards are kept; run the same command again to resume")
-        raise typer.Exit(130)
+        how = "SIGTERM" if termination.received else "Ctrl-C"
+        console.print(f"interrupted ({how}): finished shards are kept; run the same command again to resume")
+        raise typer.Exit(128 + (signal.SIGTERM if termination.received else signal.SIGINT))
 
 
 @data_app.command("stats")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import dataclasses
 import multiprocessing
+import os
 import platform
 import time
 from collections.abc import Callable
@@ -29,7 +30,7 @@ from egbench.dataset.shards import (
     write_shard,
 )
 from egbench.dataset.spec import LoadedSpec, View, expand_views, gripper_hashes, spec_from_data, spec_json
-from egbench.errors import ConfigError
+from egbench.errors import ConfigError, EgbenchError
 from egbench.registry import Registry
 from egbench.results.runner import completed_or_cancelled
 
@@ -196,9 +197,15 @@ def manifest(loaded: LoadedSpec, registry: Registry, views: list[View]) -> dict[
 _LABELLER: ViewLabeller | None = None
 
 
-def _worker_init(spec: dict[str, Any], source: str, set_options: dict[str, dict[str, Any]]) -> None:
+def _worker_init(
+    spec: dict[str, Any], source: str, set_options: dict[str, dict[str, Any]], parent_pid: int | None = None
+) -> None:
     import atexit
 
+    from egbench.results.workers import die_with_parent
+
+    if parent_pid is not None:
+        die_with_parent(parent_pid)  # kill -9 of `data generate` leaves no worker labelling on
     global _LABELLER
     _LABELLER = ViewLabeller(spec_from_data(spec, source), set_options)
     atexit.register(_LABELLER.close)
@@ -234,6 +241,8 @@ def generate(
                 "use a new --out"
             )
     write_json(out_dir / MANIFEST, info)
+    for stale in out_dir.rglob("*.tmp"):  # what a killed writer left half-written (shards appear by rename only)
+        stale.unlink(missing_ok=True)
     todo = [v for v in views if not shard_path(out_dir, v.key).is_file()]
     summary = GenerateSummary(total=len(views), skipped=len(views) - len(todo), generated=0, seconds=0.0)
     if on_start:
@@ -258,12 +267,18 @@ def generate(
                 labeller.close()
         else:
             ctx = multiprocessing.get_context("spawn")
-            init = (spec_json(loaded), loaded.source, set_options)
+            init = (spec_json(loaded), loaded.source, set_options, os.getpid())
             with cf.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init, initargs=init) as pool:
                 for future in completed_or_cancelled(pool.submit(_worker_label, v, str(out_dir)) for v in todo):
                     finished(future.result())
     except KeyboardInterrupt:
         summary.interrupted = True
+    except cf.process.BrokenProcessPool as exc:
+        write_index(out_dir, views)
+        raise EgbenchError(
+            f"{out_dir}: a labelling worker died ({exc}); every finished view is stored, run the same command again "
+            "to generate the rest"
+        ) from exc
     summary.seconds = time.perf_counter() - start
     write_index(out_dir, views)
     if timings:
