@@ -304,3 +304,31 @@ def test_a_hand_without_usable_collision_shapes_is_refused(tmp_path, change, mes
     urdf.write_text(change(urdf.read_text()))
     with pytest.raises(ConfigError, match=message):
         Gripper.load(folder)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "line", "field"),
+    [  # what the property tests found egbench accepted and an engine then refused, or the kinematics overflowed
+        ('<mass value="0.4"/>', '<mass value="0"/>', 6, r"<mass> value: link 'palm': must be at least 1e-06 kg"),
+        ('ixx="5e-4"', 'ixx="-5e-4"', 6, r"<inertia>: link 'palm': the inertia matrix must be positive definite"),
+        ('<axis xyz="0 -1 0"/>', '<axis xyz="0 1e-300 0"/>', 12, r"<axis> xyz: joint 'left_slide': its length must"),
+        ('<origin xyz="0 0.05 0.03"/>', '<origin xyz="0 1e16 0.03"/>', 12, r"<origin> xyz: must lie within ±100"),
+        ('<origin xyz="0 0 0.015"/><mass', '<origin xyz=""/><mass', 6, r"<origin> xyz: 3 numbers expected"),
+    ],
+)  # fmt: skip
+def test_numbers_an_engine_would_refuse_are_refused_with_file_line_and_field(tmp_path, old, new, line, field):
+    folder = _copy(tmp_path)
+    urdf = folder / "parallel_jaw.urdf"
+    text = urdf.read_text()
+    assert old in text
+    urdf.write_text(text.replace(old, new, 1))
+    with pytest.raises(ConfigError, match=rf"parallel_jaw.urdf:{line} {field}"):
+        Gripper.load(folder)
+
+
+@pytest.mark.parametrize("value", [[0.0, 1e-300, 0.0], [0.0, 1.3e154, 0.0]])
+def test_a_direction_numerically_zero_or_overflowing_is_refused(tmp_path, value):
+    folder = _copy(tmp_path)
+    _edit(folder, lambda spec: spec["fingers"][1].update(pad_normal=value))
+    with pytest.raises(ConfigError, match=r"gripper.yaml:\d+ fingers.1.pad_normal: .*length must lie within"):
+        Gripper.load(folder)

@@ -249,3 +249,11 @@ def test_a_missing_ycb_root_names_file_and_line(tmp_path, registry, monkeypatch)
         expand(load_suite(path), registry)
     with pytest.raises(ConfigError, match=r"e.yaml:\d+ object_sets: object set ycb: set options.root or EGBENCH_YCB"):
         expand(load_suite(write_suite(tmp_path / "e.yaml", object_sets=["ycb"])), registry)
+
+
+def test_a_character_yaml_forbids_is_one_line_with_its_line(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_bytes(b"name: t\nseed: 1\x00\n")
+    with pytest.raises(ConfigError) as caught:
+        load_suite(path)
+    assert str(caught.value) == f"{path}:2: malformed YAML: character #x0000 is not allowed in YAML"

@@ -87,8 +87,12 @@ def load_yaml_text(text: str, source: str) -> tuple[Any, Positions]:
         mark = exc.problem_mark or exc.context_mark
         where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
         raise ConfigError(f"{where}: malformed YAML: {exc.problem or exc.context}") from exc
+    except yaml.reader.ReaderError as exc:  # a character YAML does not allow (a NUL, a control character)
+        line = text[: exc.position].count("\n") + 1
+        code = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        raise ConfigError(f"{source}:{line}: malformed YAML: character #x{code:04x} is not allowed in YAML") from exc
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{source}: malformed YAML: {exc}") from exc
+        raise ConfigError(f"{source}: malformed YAML: {' '.join(str(exc).split())}") from exc
     positions: Positions = {}
     if node is not None:
         _walk(node, (), positions, source)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
@@ -15,6 +16,9 @@ Point3 = Annotated[list[Coordinate], Field(min_length=3, max_length=3)]
 def _non_zero(value: list[float]) -> list[float]:
     if not any(value):
         raise ValueError(f"a direction must not be zero, got {value}")
+    length = math.hypot(*value)
+    if not 1e-6 <= length <= 1e6:  # numerically zero, or so long that squaring it overflows
+        raise ValueError(f"a direction's length must lie within [1e-6, 1e6] (it is normalised), got {value}")
     return value
 
 

@@ -55,6 +55,9 @@ class _Numbers:
             raise ConfigError(f"{self.where(element)} {field}: {n} numbers expected, got {text!r}")
         if not all(math.isfinite(v) for v in values):
             raise ConfigError(f"{self.where(element)} {field}: must be finite, got {text!r}")
+        bound = _BOUNDS.get(attribute, _BOUND)
+        if any(abs(v) > bound for v in values):
+            raise ConfigError(f"{self.where(element)} {field}: must lie within ±{bound:g}, got {text!r}")
         if positive and not all(v > 0 for v in values):
             raise ConfigError(f"{self.where(element)} {field}: must be greater than 0, got {text!r}")
         return values
@@ -82,6 +85,13 @@ class _Numbers:
 
 
 _JOINT_KINDS = ("revolute", "continuous", "prismatic", "fixed")
+# Sane bounds (SI units): lengths of a hand or an arm within 100 m, a mesh scale within 1000, anything else 1e9;
+# past them the kinematics overflow or the engines fail without saying which number.
+_BOUNDS = {"xyz": 100.0, "size": 100.0, "radius": 100.0, "length": 100.0, "scale": 1e3}
+_BOUND = 1e9
+# The smallest link mass (kg) and principal moment of inertia (kg m²) accepted: the engines refuse moving bodies below
+# their own floors (MuJoCo: 1e-15); a real link of a hand weighs grams and has moments of 1e-8 and more.
+MIN_MASS, MIN_INERTIA = 1e-6, 1e-12
 
 # Attributes that hold numbers, wherever they sit (inertials and dynamics included: the simulators read them all).
 _NUMERIC = frozenset(
@@ -90,10 +100,40 @@ _NUMERIC = frozenset(
 )  # fmt: skip
 
 
+_COUNTS = {"xyz": 3, "rpy": 3, "size": 3, "scale": 3, "rgba": 4}  # numbers per attribute; any other: one
+
+
 def _check_finite(root: ET.Element, numbers: _Numbers) -> None:
     for element in root.iter():
         for attribute in _NUMERIC.intersection(element.keys()):
-            numbers.floats(element, attribute, None, None)
+            numbers.floats(element, attribute, None, _COUNTS.get(attribute, 1))
+
+
+def _check_inertials(root: ET.Element, numbers: _Numbers) -> None:
+    """A link's mass must be positive and its inertia matrix positive definite: the engines refuse a moving body
+    without (MuJoCo: "inertia must have positive eigenvalues"), so every trial would fail far from the number."""
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        mass = inertial.find("mass")
+        if mass is not None and numbers.floats(mass, "value", None, 1)[0] < MIN_MASS:
+            raise ConfigError(
+                f"{numbers.where(mass)} <mass> value: link {link.get('name')!r}: must be at least {MIN_MASS:g} kg, "
+                f"got {mass.get('value')!r}"
+            )
+        inertia = inertial.find("inertia")
+        if inertia is not None:
+            ixx, ixy, ixz, iyy, iyz, izz = (
+                numbers.floats(inertia, k, "0", 1)[0] for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+            )
+            matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+            if np.linalg.eigvalsh(matrix).min() < MIN_INERTIA:
+                raise ConfigError(
+                    f"{numbers.where(inertia)} <inertia>: link {link.get('name')!r}: the inertia matrix must be "
+                    f"positive definite, every principal moment at least {MIN_INERTIA:g} kg m² (ixx={ixx:g} "
+                    f"iyy={iyy:g} izz={izz:g} ixy={ixy:g} ixz={ixz:g} iyz={iyz:g})"
+                )
 
 
 def _parse_with_lines(path: Path) -> tuple[ET.Element, dict[ET.Element, int]]:
@@ -141,6 +181,7 @@ class UrdfTree:
         root, lines = _parse_with_lines(path)
         numbers = _Numbers(path, lines)
         _check_finite(root, numbers)
+        _check_inertials(root, numbers)
         links = [link.get("name") for link in root.findall("link")]
         joints = []
         for j in root.findall("joint"):
@@ -163,6 +204,11 @@ class UrdfTree:
             axis = np.array(numbers.floats(axis_el, "xyz", "1 0 0", 3) if axis_el is not None else [1.0, 0.0, 0.0])
             if not axis.any():
                 raise ConfigError(f"{numbers.where(axis_el)} <axis> xyz: joint {j.get('name')!r}: must not be zero")
+            if not 1e-6 <= math.hypot(*axis) <= 1e6:  # normalised below: numerically zero or overflowing
+                raise ConfigError(
+                    f"{numbers.where(axis_el)} <axis> xyz: joint {j.get('name')!r}: its length must lie within "
+                    f"[1e-6, 1e6], got {axis_el.get('xyz')!r}"
+                )
             if kind == "continuous":  # URDF: a revolute joint without limits (a <limit> only sets effort/velocity)
                 lo, hi = -math.inf, math.inf
             elif kind == "fixed":
