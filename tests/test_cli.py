@@ -1,5 +1,6 @@
 """The command line as a user meets it: exit codes, one-line errors, tables."""
 
+import contextlib
 import subprocess
 import sys
 
@@ -297,3 +298,42 @@ def test_a_recording_that_cannot_be_written_is_named_in_the_run_and_counted_by_r
     results = egbench("results", out_dir)
     assert results.returncode == 0
     assert "2 trials have no recording" in results.stdout
+
+
+@contextlib.contextmanager
+def _read_only(*paths):
+    """Files and folders nobody may write, root included: chattr +i as root (modes do not bind root), else chmod."""
+    import os
+    import shutil as sh
+
+    root = os.geteuid() == 0
+    if root and not sh.which("chattr"):
+        pytest.skip("running as root without chattr: cannot make a file read-only for this process")
+    modes = {p: p.stat().st_mode for p in paths}
+    for p in paths:
+        if root:
+            if subprocess.run(["chattr", "+i", str(p)], capture_output=True).returncode:
+                pytest.skip(f"chattr +i is not supported for {p}")
+        else:
+            p.chmod(0o555 if p.is_dir() else 0o444)
+    try:
+        yield
+    finally:
+        for p in reversed(paths):
+            if root:
+                subprocess.run(["chattr", "-i", str(p)], capture_output=True)
+            p.chmod(modes[p])
+
+
+def test_a_read_only_store_is_read_by_results_and_refused_by_run_in_one_line(tmp_path):
+    """Defects 4-5: `results` reads a store it may not write (file and folder read-only); `run`, which must write,
+    says so in one line instead of a traceback."""
+    path = _store_with_rows(tmp_path / "store", count=3)
+    with _read_only(path, path.parent):
+        out = egbench("results", path.parent, "--markdown")
+        assert out.returncode == 0, out.stderr
+        assert "| mujoco | parallel_jaw | floating | random | analytic | 3 |" in out.stdout
+        run = egbench("run", path.parent / "s.yaml", "--out", path.parent, "--no-record")
+        lines = run.stderr.strip().splitlines()
+        assert run.returncode != 0 and len(lines) == 1 and "Traceback" not in run.stderr, run.stderr
+        assert str(path.parent) in lines[0], lines[0]
