@@ -257,3 +257,12 @@ def test_a_character_yaml_forbids_is_one_line_with_its_line(tmp_path):
     with pytest.raises(ConfigError) as caught:
         load_suite(path)
     assert str(caught.value) == f"{path}:2: malformed YAML: character #x0000 is not allowed in YAML"
+
+
+def test_an_unsafe_yaml_tag_runs_nothing_and_is_one_line(tmp_path):
+    marker = tmp_path / "ran"
+    path = tmp_path / "s.yaml"
+    path.write_text(f'name: !!python/object/apply:os.system ["touch {marker}"]\nseed: 1\n')
+    with pytest.raises(ConfigError, match=r"s.yaml:1:7: malformed YAML: could not determine a constructor"):
+        load_suite(path)
+    assert not marker.exists()
