@@ -123,10 +123,10 @@ def test_compare_pairs_the_same_trials_across_every_backend(tmp_path, registry):
     assert all(n == 2 for _, n in comparison.agreement.values()), comparison.agreement
     (cells,) = comparison.success.values()
     assert {sim: n for sim, (_, n) in cells.items()} == dict.fromkeys(engines, 2)
-    for sim in simulators:
+    for sim in engines:
         assert float(comparison.settings[sim]["timestep"]) > 0 and comparison.settings[sim]["solver"]
     report = to_markdown(comparison)
-    assert all(f"| {sim}" in report or f" {sim} |" in report for sim in simulators)
+    assert all(f"| {sim}" in report or f" {sim} |" in report for sim in engines)
 
 
 @pytest.mark.parametrize("simulator", simulators())
