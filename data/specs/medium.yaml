@@ -18,7 +18,7 @@ splits:
     views: 3
   test:
     object_sets:
-      - {name: ycb, options: {root: ../shared/assets/ycb}}
+      - {name: ycb, options: {root: ../../../shared/assets/ycb}}
     views: 2
 labels:
   contacts_on: complete

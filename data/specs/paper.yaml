@@ -14,7 +14,7 @@ splits:
     views: 8
   test:
     object_sets:
-      - {name: ycb, options: {root: ../shared/assets/ycb}}
+      - {name: ycb, options: {root: ../../../shared/assets/ycb}}
     views: 8
 labels:
   contacts_on: complete

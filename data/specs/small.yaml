@@ -1,6 +1,6 @@
 # The CPU dataset: every built-in gripper; train on primitives + pybullet_data random objects, test on YCB
-# (../shared/assets/ycb, relative to the repository root). Splits are by object. 432 views; 8.9 min with
-# --workers 2 on 2 cores shared with other jobs (docs/dataset.md).
+# (../shared/assets/ycb beside the repository; the root below is relative to this file). Splits are by object.
+# 432 views; 8.9 min with --workers 2 on 2 cores shared with other jobs (docs/dataset.md).
 name: small
 seed: 0
 simulator: mujoco
@@ -14,7 +14,7 @@ splits:
     views: 2
   test:
     object_sets:
-      - {name: ycb, options: {root: ../shared/assets/ycb}}
+      - {name: ycb, options: {root: ../../../shared/assets/ycb}}
     views: 1
 labels:
   contacts_on: complete
