@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import REPO, registered, write_suite
+from conftest import REPO, simulators, write_suite
 
 from egbench.geometry import make_transform
 from egbench.hands.arm import Arm
@@ -35,7 +35,7 @@ def test_poses_beyond_reach_are_unreachable(ur5):
     assert not ur5.reached(ur5.ik(make_transform(TOOL_DOWN, np.array([1.2, 0.0, 0.2]))))
 
 
-@pytest.mark.parametrize("simulator", registered("simulators"))
+@pytest.mark.parametrize("simulator", simulators())
 def test_the_mounted_hand_follows_the_arm_in_every_backend(simulator, ur5, camera, registry):
     from egbench.geometry import apply
     from egbench.hands.folders import resolve_gripper
@@ -56,7 +56,7 @@ def test_the_mounted_hand_follows_the_arm_in_every_backend(simulator, ur5, camer
     assert error.max() < 1e-3, error
 
 
-@pytest.mark.parametrize("simulator", registered("simulators"))
+@pytest.mark.parametrize("simulator", simulators())
 def test_gripper_on_the_ur5_runs_trials_and_lifts(simulator, tmp_path, registry):
     from egbench.config.suite import expand, load_suite
     from egbench.results.workers import WorkerContext
@@ -74,7 +74,11 @@ def test_gripper_on_the_ur5_runs_trials_and_lifts(simulator, tmp_path, registry)
     context = WorkerContext(registry)
     results = [context.run(s, None, record=False) for s in specs]
     context.close()
-    assert any(r.success for r in results), [(r.failure, r.details) for r in results]
+    # Round primitives in reach of the UR5: the arm follows the wrist, the jaw closes on and lifts each one with both
+    # fingers (measured: all three in every backend, lifted 9.5-10 cm of the 10 cm lift).
+    assert [r.failure for r in results] == [None] * len(results), [(r.failure, r.details) for r in results]
+    for r in results:
+        assert r.details["object_lift_m"] >= 0.05 and r.details["fingers_at_end"] == 2, r.details
 
 
 def test_unknown_arm_is_named(tmp_path, registry):

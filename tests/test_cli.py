@@ -1,5 +1,6 @@
 """The command line as a user meets it: exit codes, one-line errors, tables."""
 
+import contextlib
 import subprocess
 import sys
 
@@ -110,6 +111,7 @@ def test_a_corrupt_store_is_one_line(tmp_path):
     assert "Traceback" not in out.stderr
 
 
+@pytest.mark.sapien
 def test_sapien_without_a_render_device_says_so_in_one_line_with_the_fix(tmp_path):
     import os
 
@@ -284,3 +286,60 @@ def test_a_nan_urdf_is_refused_before_any_engine_loads_it(tmp_path, command):
     assert out.returncode == 2 and len(lines) == 1 and "Traceback" not in out.stderr
     assert f"{urdf}:12 <origin> xyz: must be finite" in lines[0] and "grippers.0.path" in lines[0]
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists() and not (tmp_path / "out").exists()
+
+
+@pytest.mark.mujoco
+def test_a_recording_that_cannot_be_written_is_named_in_the_run_and_counted_by_results(tmp_path):
+    """The trial's outcome stands; its missing recording is a warning naming the trial, a line after the table and
+    a count in `egbench results` (before, only the stored details said so)."""
+    suite = write_suite(tmp_path / "s.yaml", object_sets=[{"name": "primitives", "count": 1}])
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    (out_dir / "recordings").write_text("a file where the recordings folder goes")
+    run = egbench("run", suite, "--out", out_dir)
+    assert run.returncode == 0, run.stderr
+    warnings = [line for line in run.stdout.splitlines() if line.startswith("warning: trial ")]
+    assert len(warnings) == 2 and all("no recording:" in line for line in warnings), run.stdout
+    assert "2 trials have no recording (writing it failed; their outcomes are stored): first " in run.stdout
+    results = egbench("results", out_dir)
+    assert results.returncode == 0
+    assert "2 trials have no recording" in results.stdout
+
+
+@contextlib.contextmanager
+def _read_only(*paths):
+    """Files and folders nobody may write, root included: chattr +i as root (modes do not bind root), else chmod."""
+    import os
+    import shutil as sh
+
+    root = os.geteuid() == 0
+    if root and not sh.which("chattr"):
+        pytest.skip("running as root without chattr: cannot make a file read-only for this process")
+    modes = {p: p.stat().st_mode for p in paths}
+    for p in paths:
+        if root:
+            if subprocess.run(["chattr", "+i", str(p)], capture_output=True).returncode:
+                pytest.skip(f"chattr +i is not supported for {p}")
+        else:
+            p.chmod(0o555 if p.is_dir() else 0o444)
+    try:
+        yield
+    finally:
+        for p in reversed(paths):
+            if root:
+                subprocess.run(["chattr", "-i", str(p)], capture_output=True)
+            p.chmod(modes[p])
+
+
+def test_a_read_only_store_is_read_by_results_and_refused_by_run_in_one_line(tmp_path):
+    """Defects 4-5: `results` reads a store it may not write (file and folder read-only); `run`, which must write,
+    says so in one line instead of a traceback."""
+    path = _store_with_rows(tmp_path / "store", count=3)
+    with _read_only(path, path.parent):
+        out = egbench("results", path.parent, "--markdown")
+        assert out.returncode == 0, out.stderr
+        assert "| mujoco | parallel_jaw | floating | random | analytic | 3 |" in out.stdout
+        run = egbench("run", path.parent / "s.yaml", "--out", path.parent, "--no-record")
+        lines = run.stderr.strip().splitlines()
+        assert run.returncode != 0 and len(lines) == 1 and "Traceback" not in run.stderr, run.stderr
+        assert str(path.parent) in lines[0], lines[0]

@@ -176,3 +176,159 @@ def test_joints_egbench_would_move_wrongly_are_refused_with_their_line(tmp_path,
     urdf.write_text(urdf.read_text().replace(old, new, 1))
     with pytest.raises(ConfigError, match=r"parallel_jaw.urdf:10 " + message):
         Gripper.load(folder)
+
+
+def test_limit_with_lower_above_upper_is_refused_with_its_line(tmp_path):
+    folder = _copy(tmp_path)
+    urdf = folder / "parallel_jaw.urdf"
+    urdf.write_text(urdf.read_text().replace('lower="0" upper="0.045"', 'lower="0.045" upper="0"', 1))
+    with pytest.raises(ConfigError, match=r"parallel_jaw.urdf:12 <limit> joint 'left_slide': lower 0.045 is above"):
+        Gripper.load(folder)
+
+
+def test_continuous_joints_are_unlimited_never_frozen():
+    """RUTH's five-bar closes over two continuous joints: egbench's kinematics leave them unlimited ((-inf, inf),
+    never (0, 0)), the closed loop turns them, and each engine compiles them unlimited too."""
+    g = Gripper.load(REPO / "grippers" / "ruth")
+    joints = {j.name: j for j in g.tree.joints}
+    for name in ("d1", "d2"):
+        assert joints[name].kind == "continuous" and joints[name].limits == (-np.inf, np.inf)
+    assert joints["m1"].limits == pytest.approx((-1.0, 1.5707963))
+    q = g.joint_values(g.open_actuators[None])[0]
+    turned = [q[g.movable_joints.index(name)] for name in ("d1", "d2")]
+    assert all(abs(value) > 0.05 for value in turned)  # the loop solution turns them: they are not held at zero
+
+
+RUTH_URDF = REPO / "grippers" / "ruth" / "ruth.urdf"
+
+
+@pytest.mark.mujoco
+def test_continuous_joints_are_unlimited_in_mujoco():
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(RUTH_URDF))
+    limited = {model.joint(i).name: bool(model.jnt_limited[i]) for i in range(model.njnt)}
+    assert not limited["d1"] and not limited["d2"] and limited["m1"]
+
+
+@pytest.mark.pybullet
+def test_continuous_joints_are_unlimited_in_pybullet():
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
+
+    client = BulletClient(pybullet.DIRECT)
+    body = client.loadURDF(str(RUTH_URDF))
+    infos = {client.getJointInfo(body, j)[1].decode(): client.getJointInfo(body, j) for j in range(12)}
+    client.disconnect()
+    assert infos["d1"][8] > infos["d1"][9] and infos["d2"][8] > infos["d2"][9]  # PyBullet's mark of "unlimited"
+    assert (infos["m1"][8], infos["m1"][9]) == pytest.approx((-1.0, 1.5707963))
+
+
+@pytest.mark.sapien
+def test_continuous_joints_are_unlimited_in_sapien():
+    import sapien
+
+    scene = sapien.Scene()
+    articulation = scene.create_urdf_loader().load(str(RUTH_URDF))
+    limits = {j.name: tuple(j.get_limits()[0]) for j in articulation.get_active_joints()}
+    assert limits["d1"] == (-np.inf, np.inf) and limits["d2"] == (-np.inf, np.inf)
+    assert limits["m1"] == pytest.approx((-1.0, 1.5707963))
+
+
+def test_an_arm_turns_a_continuous_joint_past_any_limit(tmp_path):
+    """An arm joint without limits is solved over its whole turn (it was clipped to (0, 0) before)."""
+    from egbench.hands.arm import Arm
+
+    shutil.copytree(REPO / "arms" / "ur5", tmp_path / "ur5")
+    urdf = next((tmp_path / "ur5").glob("*.urdf"))
+    text = urdf.read_text()
+    assert 'name="wrist_3" type="revolute"' in text
+    urdf.write_text(text.replace('name="wrist_3" type="revolute"', 'name="wrist_3" type="continuous"'))
+    arm = Arm.load(tmp_path / "ur5")
+    assert tuple(arm.limits[-1]) == (-np.inf, np.inf)
+    q = arm.home.copy()
+    q[-1] = 9.0  # past the UR5's ±2π: only an unlimited joint gets there
+    target = arm.root_world(q[None])[0]
+    solved, position_error, rotation_error = arm.ik(target, seeds=[q])
+    assert abs(solved[-1]) > 2 * np.pi
+    assert position_error < 1e-4 and rotation_error < 1e-4
+
+
+def test_every_collision_shape_kind_is_checked_against_the_table(tmp_path):
+    """Spheres, cylinders and meshes count for the table-clearance check as boxes do (before, only boxes did: a
+    gripper of other shapes silently had none)."""
+    import trimesh
+
+    from egbench.grasp.reach import hand_clearance_penalty
+
+    folder = _copy(tmp_path)
+    urdf = folder / "parallel_jaw.urdf"
+    text = urdf.read_text()
+    palm_box = '<collision><origin xyz="0 0 0.015"/><geometry><box size="0.04 0.13 0.03"/>'
+    finger_box = '<collision><origin xyz="0 0 0.03"/><geometry><box size="0.025 0.01 0.06"/>'
+    assert palm_box in text and text.count(finger_box) == 2
+    trimesh.creation.box(extents=(0.025, 0.01, 0.06)).export(folder / "finger.stl")
+    text = text.replace(palm_box, '<collision><origin xyz="0 0 0.015"/><geometry><sphere radius="0.02"/>')
+    text = text.replace(
+        finger_box, '<collision><origin xyz="0 0 0.03"/><geometry><cylinder radius="0.005" length="0.06"/>', 1
+    )
+    text = text.replace(finger_box, '<collision><origin xyz="0 0 0.03"/><geometry><mesh filename="finger.stl"/>', 1)
+    urdf.write_text(text)
+    g, reference = Gripper.load(folder), Gripper.load(REPO / "grippers" / "parallel_jaw")
+    points = g.collision_points_palm(g.open_actuators)[0]
+    sphere, cylinder, mesh = points[:26], points[26:58], points[58:]
+    # The palm frame sits 0.03 above the palm link's origin; the sphere's centre 0.015 above it.
+    np.testing.assert_allclose(np.linalg.norm(sphere - [0, 0, -0.015], axis=1), 0.02, atol=1e-12)
+    assert np.ptp(cylinder[:, 2]) == pytest.approx(0.06) and np.ptp(cylinder[:, 0]) == pytest.approx(0.01)
+    box_corners = reference.collision_points_palm(reference.open_actuators)[0][16:]  # the right finger's box
+    np.testing.assert_allclose(np.sort(mesh, axis=0), np.sort(box_corners, axis=0), atol=1e-8)  # STL: float32
+    down = np.diag([1.0, -1.0, -1.0, 1.0])  # approach along -z: fingers first towards the table
+    for height, penalty in ((0.5, 0.0), (0.05, 1.0)):  # the fingers reach 0.06 beyond the palm frame
+        T = down.copy()
+        T[2, 3] = height
+        assert hand_clearance_penalty(g, T, np.zeros((0, 3)), g.open_actuators, 0.005, 0.005) == penalty
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda t: t.replace("<collision>", "<!--").replace("</collision>", "-->"), r"no <collision> shapes"),
+        (lambda t: t.replace('<box size="0.025 0.01 0.06"/></geometry></collision>',
+                             '<mesh filename="gone.stl"/></geometry></collision>', 1),
+         r"link 'left_finger': collision mesh not found: .*gone.stl"),
+    ],
+)  # fmt: skip
+def test_a_hand_without_usable_collision_shapes_is_refused(tmp_path, change, message):
+    folder = _copy(tmp_path)
+    urdf = folder / "parallel_jaw.urdf"
+    urdf.write_text(change(urdf.read_text()))
+    with pytest.raises(ConfigError, match=message):
+        Gripper.load(folder)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "line", "field"),
+    [  # what the property tests found egbench accepted and an engine then refused, or the kinematics overflowed
+        ('<mass value="0.4"/>', '<mass value="0"/>', 6, r"<mass> value: link 'palm': must be at least 1e-06 kg"),
+        ('ixx="5e-4"', 'ixx="-5e-4"', 6, r"<inertia>: link 'palm': the inertia matrix must be positive definite"),
+        ('<axis xyz="0 -1 0"/>', '<axis xyz="0 1e-300 0"/>', 12, r"<axis> xyz: joint 'left_slide': its length must"),
+        ('<origin xyz="0 0.05 0.03"/>', '<origin xyz="0 1e16 0.03"/>', 12, r"<origin> xyz: must lie within ±100"),
+        ('<origin xyz="0 0 0.015"/><mass', '<origin xyz=""/><mass', 6, r"<origin> xyz: 3 numbers expected"),
+    ],
+)  # fmt: skip
+def test_numbers_an_engine_would_refuse_are_refused_with_file_line_and_field(tmp_path, old, new, line, field):
+    folder = _copy(tmp_path)
+    urdf = folder / "parallel_jaw.urdf"
+    text = urdf.read_text()
+    assert old in text
+    urdf.write_text(text.replace(old, new, 1))
+    with pytest.raises(ConfigError, match=rf"parallel_jaw.urdf:{line} {field}"):
+        Gripper.load(folder)
+
+
+@pytest.mark.parametrize("value", [[0.0, 1e-300, 0.0], [0.0, 1.3e154, 0.0]])
+def test_a_direction_numerically_zero_or_overflowing_is_refused(tmp_path, value):
+    folder = _copy(tmp_path)
+    _edit(folder, lambda spec: spec["fingers"][1].update(pad_normal=value))
+    with pytest.raises(ConfigError, match=r"gripper.yaml:\d+ fingers.1.pad_normal: .*length must lie within"):
+        Gripper.load(folder)

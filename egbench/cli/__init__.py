@@ -57,9 +57,10 @@ def run(
     """Run a suite; trials already in the output directory's store are skipped, unless their plugins changed."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+    from egbench.backend.logs import logs_in
     from egbench.config.suite import expand, load_suite
     from egbench.registry import Registry
-    from egbench.results.report import last_run_rows, notes, render_table, summarise
+    from egbench.results.report import last_run_rows, notes, recording_notes, render_table, summarise
     from egbench.results.runner import run_suite, sigterm_interrupts
     from egbench.results.store import ResultStore, move_aside
 
@@ -88,12 +89,17 @@ def run(
         console.print(f"{loaded.suite.name}: {total} trials, {skipped} already finished in {out_dir}")
         state["task"] = progress.add_task(loaded.suite.name, total=total - skipped, success="-")
 
+    no_recording: list[tuple[str, str]] = []
+
     def on_result(result) -> None:
+        if error := result.details.get("recording_error"):
+            no_recording.append((result.trial_id, error))
+            console.print(f"warning: trial {result.trial_id}: no recording: {error}", markup=False, highlight=False)
         state["n"] += 1
         state["ok"] += int(result.success)
         progress.update(state["task"], advance=1, success=f"{state['ok']}/{state['n']}")
 
-    with sigterm_interrupts() as termination, progress:
+    with sigterm_interrupts() as termination, progress, logs_in(out_dir):
         summary = run_suite(
             loaded,
             out_dir,
@@ -114,7 +120,7 @@ def run(
     store.close()
     summaries = summarise(rows)
     console.print(render_table(summaries))
-    for line in [*notes(summaries, hidden), *_plugin_code_note(rows, meta)]:
+    for line in [*notes(summaries, hidden), *_plugin_code_note(rows, meta), *recording_notes(no_recording)]:
         console.print(line, markup=False, highlight=False)
     console.print(f"results: {out_dir / 'results.sqlite'}")
     if summary.errors:
@@ -170,7 +176,16 @@ def results(
     ] = False,
 ) -> None:
     """Summarise a run: trials, success rate, mean GQS, IK error, failure reasons and errors per configuration."""
-    from egbench.results.report import failure_rows, last_run_rows, notes, render_table, summarise, to_markdown
+    from egbench.results.report import (
+        failure_rows,
+        last_run_rows,
+        notes,
+        recording_failures,
+        recording_notes,
+        render_table,
+        summarise,
+        to_markdown,
+    )
     from egbench.results.store import ResultStore
 
     store = ResultStore(out, create=False)
@@ -182,7 +197,7 @@ def results(
         typer.echo(to_markdown(summaries))
     else:
         _console().print(render_table(summaries))
-    for line in [*notes(summaries, hidden), *_plugin_code_note(rows, meta)]:
+    for line in [*notes(summaries, hidden), *_plugin_code_note(rows, meta), *recording_notes(recording_failures(rows))]:
         typer.echo(line)
     failed = failure_rows(rows)
     if failed and failures:
@@ -259,6 +274,7 @@ def view(
 @app.command()
 def plugins() -> None:
     """List installed plugins: name, group, distribution, version and whether it loads."""
+    from rich.markup import escape
     from rich.table import Table
 
     from egbench.registry import GROUPS, Registry
@@ -270,7 +286,8 @@ def plugins() -> None:
     for kind in GROUPS:
         for name in registry.names(kind):
             info = registry.info(kind, name)
-            table.add_row(name, info.group, info.distribution, info.version, registry.load_status(kind, name))
+            status = escape(registry.load_status(kind, name))  # "[learning]" is text, not rich markup
+            table.add_row(name, info.group, info.distribution, info.version, status)
     console = _console()
     console.print(table)
     for conflict in registry.conflicts:
