@@ -141,7 +141,7 @@ def test_plan_grasp_takes_the_first_reachable_set(jaw):
     ik = _ScriptedIK(plans)
     contact_set, plan, arm_ok = plan_grasp(_sets(3), jaw, ik, CLOUD, ProtocolSettings())
     assert (contact_set.score, arm_ok, ik.calls) == (1.0, True, 2)  # stops at the first it reaches
-    assert plan is plans[1]
+    np.testing.assert_array_equal(plan.residual_per_finger, plans[1].residual_per_finger)  # checked copy of it
 
 
 def test_plan_grasp_without_a_reachable_set_returns_the_smallest_residual_unreached(jaw):
@@ -150,7 +150,8 @@ def test_plan_grasp_without_a_reachable_set_returns_the_smallest_residual_unreac
     plans = [_plan(residual=0.03, reachable=False), _plan(residual=0.01, reachable=False)]
     plans.append(_plan(residual=0.02, reachable=False))
     contact_set, plan, arm_ok = plan_grasp(_sets(3), jaw, _ScriptedIK(plans), CLOUD, ProtocolSettings())
-    assert contact_set.score == 1.0 and plan is plans[1] and not arm_ok
+    assert contact_set.score == 1.0 and not arm_ok
+    np.testing.assert_array_equal(plan.residual_per_finger, plans[1].residual_per_finger)
 
 
 def test_plan_grasp_tries_at_most_ik_attempts_sets(jaw):
