@@ -244,7 +244,7 @@ def plugins() -> None:
         console.print(f"conflict: {conflict}")
 
 
-gripper_app = typer.Typer(help="Inspect grippers.", no_args_is_help=True)
+gripper_app = typer.Typer(help="Inspect, check and generate grippers.", no_args_is_help=True)
 app.add_typer(gripper_app, name="gripper")
 
 app.add_typer(train_app, name="train")
@@ -364,6 +364,9 @@ def gripper_show(
 
 
 from egbench.cli.data import data_app  # noqa: E402  (a sub-app; it imports nothing heavy)
+from egbench.cli.gripper_gen import register as _register_gripper_commands  # noqa: E402
+
+_register_gripper_commands(gripper_app)
 
 app.add_typer(data_app, name="data")
 
