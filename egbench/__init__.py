@@ -31,6 +31,8 @@ _EXPORTS = {
         "IKSolver",
         "ObjectCloud",
         "ObjectSet",
+        "PointScores",
+        "Proposals",
         "Scene",
         "Simulator",
     ],

@@ -8,6 +8,7 @@ the methods below when it loads a plugin.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -33,6 +34,30 @@ class ContactSet:
     points: np.ndarray  # (N, 3)
     normals: np.ndarray  # (N, 3)
     score: float  # the generator's own ranking value; the harness computes GQS itself
+
+
+@dataclasses.dataclass(frozen=True)
+class PointScores:
+    """Per-point values a generator computed on the cloud it scored (EfficientGrasp's stage-1 scores), for the
+    trial's recording only: the harness judges nothing by them."""
+
+    points: np.ndarray  # (M, 3) world frame: the points scored (the observed cloud, or what the generator made of it)
+    scores: np.ndarray  # (M,) higher is better; any scale (the recording colours them from lowest to highest)
+    label: str = "score"  # what the values are, for the recording's legend
+
+
+class Proposals(list[ContactSet]):
+    """What ``ContactGenerator.propose`` may return instead of a plain list: the same ranked ``ContactSet``s (it is a
+    list), with the generator's per-point scores attached for the recording."""
+
+    def __init__(self, sets: Iterable[ContactSet] = (), point_scores: PointScores | None = None):
+        super().__init__(sets)
+        self.point_scores = point_scores
+
+
+def point_scores_of(sets: object) -> PointScores | None:
+    """The per-point scores a generator attached to what ``propose`` returned (``Proposals``), else None."""
+    return sets.point_scores if isinstance(sets, Proposals) else None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -107,7 +132,8 @@ class Simulator(Protocol):
 
 class ContactGenerator(Protocol):
     def propose(self, cloud: ObjectCloud, gripper: Gripper, rng: np.random.Generator) -> list[ContactSet]:
-        """Ranked contact sets (best first), each with one point per finger."""
+        """Ranked contact sets (best first), each with one point per finger; optionally a ``Proposals`` list that
+        carries per-point scores for the recording."""
 
 
 class IKSolver(Protocol):

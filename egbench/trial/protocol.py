@@ -15,7 +15,7 @@ from egbench.geometry import apply
 from egbench.grasp.metrics import gqs, object_frame
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
-from egbench.interfaces import ContactGenerator, ContactSet, IKSolver, Scene
+from egbench.interfaces import ContactGenerator, ContactSet, IKSolver, Scene, point_scores_of
 from egbench.objects.asset import ObjectAsset
 from egbench.trial.execute import execute
 from egbench.trial.judge import judge
@@ -50,6 +50,7 @@ def run_trial(
         return {**out, "failure": FailureReason.GENERATOR_EMPTY, "detail": "object not visible to the camera"}
     with timed(timings, "propose"):
         sets = generator.propose(cloud, gripper, plugin_rng)
+    out["point_scores"] = point_scores_of(sets)  # for the recording only (a generator's optional ``Proposals``)
     out["sets"] = sets
     if not sets:
         return {**out, "failure": FailureReason.GENERATOR_EMPTY}

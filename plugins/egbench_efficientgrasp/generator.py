@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.errors import ConfigError
 from egbench.hands.gripper import Gripper
-from egbench.interfaces import ContactSet, ObjectCloud
+from egbench.interfaces import ContactSet, ObjectCloud, PointScores, Proposals
 
 CHECKPOINT_DIR = Path(__file__).parent / "checkpoints"
 SHIPPED = "small.pt"
@@ -136,14 +136,20 @@ class EfficientGraspContactGenerator:
         points, normals = mirror_complete(np.asarray(cloud.points, float), np.asarray(cloud.normals, float))
         return ObjectCloud(points, normals)
 
-    def propose(self, cloud: ObjectCloud, gripper: Gripper, rng: np.random.Generator) -> list[ContactSet]:
+    def propose(self, cloud: ObjectCloud, gripper: Gripper, rng: np.random.Generator) -> Proposals:
         if len(cloud.points) < gripper.n_fingers:
-            return []
+            return Proposals()
         cloud = self.input_cloud(cloud)
         proposal = self.scores(cloud, gripper)
         sets = proposal.sets[-1][0].cpu().numpy()
         scores = proposal.scores[-1][0].cpu().numpy()
-        out = []
+        # the stage-1 scores of every point the network saw, as probabilities, for the trial's recording
+        stage1 = PointScores(
+            np.asarray(cloud.points, float),
+            proposal.point_logits[0].sigmoid().cpu().numpy().astype(float),
+            "stage-1 score",
+        )
+        out = Proposals(point_scores=stage1)
         for index, score in zip(sets[: self.config.top_k], scores[: self.config.top_k], strict=True):
             if not np.isfinite(score):
                 continue

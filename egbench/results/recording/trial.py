@@ -3,7 +3,9 @@
 Entities (timeline ``sim_time``, simulated seconds since the object was loaded):
 
 - ``world/table``; ``world/object`` (its pose: the settled pose at t = 0, then every recorded frame) with, in the
-  object's frame so they move with it, ``mesh`` (shaded), ``cloud`` (+ ``normals``), ``contacts/proposed`` (faint,
+  object's frame so they move with it, ``mesh`` (shaded), ``cloud`` (+ ``normals``, and ``scores``: the points a
+  generator scored, coloured by score, the values kept as ``scores``, where ``propose`` returned ``Proposals`` with
+  ``PointScores``), ``contacts/proposed`` (faint,
   coloured by the generator's score), ``contacts/executed`` (highlighted, labelled) and ``fingertips/targets`` and
   ``fingertips/predicted`` (per finger);
 - ``world/gripper/<link>``: the semi-transparent hand from its first pose on (a red ghost at the planned pose when
@@ -68,7 +70,11 @@ def write_recording(
     rec.set_time(TIMELINE, duration=0.0)
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     rec.log("world/table", draw.table(focus[:2]), static=True)
-    rec.log("summary", rr.TextDocument(story.markdown(_legend(story)), media_type=rr.MediaType.MARKDOWN), static=True)
+    rec.log(
+        "summary",
+        rr.TextDocument(story.markdown(_legend(story) + _score_legend(result)), media_type=rr.MediaType.MARKDOWN),
+        static=True,
+    )
     end = frames[-1]["t"] if frames else result.get("observed_at_s")
     _log_lanes(rec, story, frames, result.get("observed_at_s"))
     _log_plot_styles(rec, story.finger_names, settings, end)
@@ -95,6 +101,13 @@ def _legend(story: TrialStory) -> list[tuple[str, str]]:
         ("white loop", "the executed (or planned) set; faint loops: other proposed sets, coloured by score"),
         ("blue points", "the observed cloud, in the object's frame"),
     ]
+
+
+def _score_legend(result: dict[str, Any]) -> list[tuple[str, str]]:
+    scored = result.get("point_scores")
+    if scored is None:
+        return []
+    return [("coloured points", f"the generator's {scored.label} per point, lowest purple to highest yellow")]
 
 
 def _log_lanes(rec, story: TrialStory, frames: list[dict[str, Any]], observed_at: float | None) -> None:
@@ -147,6 +160,21 @@ def _log_observation(rec, result: dict[str, Any], story: TrialStory, T_world_obj
                 radii=0.0002,
                 colors=[[110, 190, 235, 120]],
             ),
+            static=True,
+        )
+    scored = result.get("point_scores")
+    if scored is not None and len(scored.points):
+        values = np.asarray(scored.scores, float)
+        finite = np.isfinite(values)
+        lo, hi = (values[finite].min(), values[finite].max()) if finite.any() else (0.0, 1.0)
+        rec.log(
+            "world/object/cloud/scores",
+            rr.Points3D(
+                apply(T_world_object, scored.points),
+                radii=0.0011,
+                colors=draw.score_colours((values - lo) / max(hi - lo, 1e-12), alpha=255),
+            ),
+            rr.AnyValues(scores=values, label=[scored.label]),
             static=True,
         )
     sets = result.get("sets") or []
