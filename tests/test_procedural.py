@@ -99,3 +99,23 @@ def test_a_generated_three_finger_gripper_runs_real_trials(tmp_path, closed_loop
     assert len(rows) == 2 and {r["gripper"] for r in rows} == {gen.name}
     # the trials went through the protocol: contacts proposed and planned (some may fail the IK or the lift)
     assert all(r["failure"] != "generator_empty" for r in rows), [r["failure"] for r in rows]
+
+
+def test_the_autoencoder_also_learns_from_generated_grippers(tmp_path, one_torch_thread):
+    import csv
+
+    from test_efficientgrasp import make_dataset
+
+    from egbench_efficientgrasp.training import TrainConfig, train
+
+    root = make_dataset(tmp_path / "spheres", views=(1, 1))
+    extra = write_gripper(generate_gripper(2, fingers=5), tmp_path / "g5")
+    losses = {}
+    for key, ae_grippers in (("builtins", ()), ("with_generated", (str(extra),))):
+        config = TrainConfig(config="tiny", ae_epochs=1, ae_steps_per_epoch=2, ae_rows=32, ae_grippers=ae_grippers)
+        assert TrainConfig.from_dict(config.to_dict()) == config  # what --resume reads back
+        train(root, tmp_path / key, config, max_epochs=1)
+        (row,) = csv.DictReader((tmp_path / key / "progress.csv").read_text().splitlines())
+        losses[key] = float(row["loss"])
+    # the same seed and steps: only the extra five-finger workspace in each batch changes the loss
+    assert losses["builtins"] != losses["with_generated"], losses

@@ -30,6 +30,10 @@ def train_pssn(
     exclude: Annotated[
         list[str] | None, typer.Option(help="leave this gripper out of the autoencoder and the PSSN")
     ] = None,
+    ae_gripper: Annotated[
+        list[str] | None,
+        typer.Option(help="also train the autoencoder (only) on this gripper folder or name, e.g. a generated one"),
+    ] = None,
     max_epochs: Annotated[
         int | None, typer.Option(min=1, help="stop after this many epochs of this call (--resume continues)")
     ] = None,
@@ -55,6 +59,7 @@ def train_pssn(
         stage_epochs=tuple(epochs),
         batch_size=batch_size,
         exclude=tuple(exclude or ()),
+        ae_grippers=tuple(str(Path(g).resolve()) if Path(g).is_dir() else g for g in ae_gripper or ()),
         k=tuple(k) if k else None,
     )
     console = _console()

@@ -53,6 +53,7 @@ class TrainConfig:
     rotate: bool = True
     exclude: tuple[str, ...] = ()  # grippers left out of the autoencoder and the PSSN
     k: tuple[int, int, int] | None = None  # k₁, k₂, k₃ (default: the network config's)
+    ae_grippers: tuple[str, ...] = ()  # more gripper folders (or names) for the autoencoder only, not the PSSN
 
     def net(self):
         from egbench_efficientgrasp.networks import NetConfig
@@ -71,7 +72,7 @@ class TrainConfig:
     @staticmethod
     def from_dict(data: dict[str, Any]) -> TrainConfig:
         data = dict(data)
-        for key in ("stage_epochs", "exclude", "k"):
+        for key in ("stage_epochs", "exclude", "k", "ae_grippers"):
             if data.get(key) is not None:
                 data[key] = tuple(data[key])
         return TrainConfig(**data)
@@ -309,6 +310,10 @@ def train(
         tips = torch.as_tensor(workspace_tips(name), dtype=torch.float32)
         if tips.shape[1] <= model.config.max_fingers:
             workspaces[name] = pad_workspace(tips, model.config.max_fingers)
+    for folder in config.ae_grippers:  # e.g. generated grippers (egbench gripper generate): a wider gripper space
+        tips = torch.as_tensor(workspace_tips(folder), dtype=torch.float32)
+        if tips.shape[1] <= model.config.max_fingers:
+            workspaces[f"ae:{folder}"] = pad_workspace(tips, model.config.max_fingers)
     phase_index, epoch, steps, wall_before = 0, 0, 0, 0.0
     if state is not None:
         model.load_state_dict(state["model"])
