@@ -119,3 +119,13 @@ def test_the_autoencoder_also_learns_from_generated_grippers(tmp_path, one_torch
         losses[key] = float(row["loss"])
     # the same seed and steps: only the extra five-finger workspace in each batch changes the loss
     assert losses["builtins"] != losses["with_generated"], losses
+
+
+def test_a_dataset_spec_entry_with_a_path_is_opened_from_its_folder(tmp_path):
+    from egbench.dataset.shards import MANIFEST, write_json
+    from egbench_efficientgrasp.data import gripper_folders
+
+    folder = write_gripper(generate_gripper(2, fingers=3), tmp_path / "hand")
+    grippers = [{"name": "gen_s2_f3", "path": str(folder)}, {"name": "ruth"}, {"name": "gone", "path": "/nonexistent"}]
+    write_json(tmp_path / MANIFEST, {"gripper_content_hashes": {}, "spec": {"grippers": grippers}})
+    assert gripper_folders(tmp_path) == {"gen_s2_f3": str(folder)}

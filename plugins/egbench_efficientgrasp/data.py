@@ -83,6 +83,17 @@ def dataset_grippers(root: Path) -> dict[str, str]:
     return dict(read_manifest(Path(root))["gripper_content_hashes"])
 
 
+def gripper_folders(root: Path) -> dict[str, str]:
+    """Gripper name → the folder the dataset spec gave it (``{name, path}`` entries: generated grippers, grippers in
+    progress), where that folder exists; registered grippers are absent (looked up by name)."""
+    spec = read_manifest(Path(root)).get("spec") or {}
+    out = {}
+    for ref in spec.get("grippers", []):
+        if isinstance(ref, dict) and ref.get("path") and Path(ref["path"]).expanduser().is_dir():
+            out[ref["name"]] = str(Path(ref["path"]).expanduser())
+    return out
+
+
 def workspace_tips(gripper_name: str, rows: int = 4096) -> np.ndarray:
     """(rows, N, 3) fingertips in the palm frame of a registered gripper (or a gripper folder)."""
     from egbench.hands.folders import gripper_by_name_or_folder

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from egbench_efficientgrasp.data import load_samples, workspace_tips
+from egbench_efficientgrasp.data import gripper_folders, load_samples, workspace_tips
 
 STAGES = (1, 2, 3)
 
@@ -40,9 +40,11 @@ def evaluate(
     samples = load_samples(data, (split,), grippers=grippers)
     views = Views(samples, model, device)
     names = sorted({s.gripper for s in samples})
+    folders = gripper_folders(data)  # a gripper the spec gave by path (a generated one) is opened from there
     with torch.no_grad():
         features = {
-            n: model.gripper_feature(torch.as_tensor(workspace_tips(n), dtype=torch.float32).to(device)) for n in names
+            n: model.gripper_feature(torch.as_tensor(workspace_tips(folders.get(n, n)), dtype=torch.float32).to(device))
+            for n in names
         }
     hits = stage_hits(model, views, features, group_by_fingers(samples), 8)
     rows = []
@@ -93,6 +95,7 @@ def evaluate_observed(
     )
     hits: dict[str, dict[int, list[tuple[bool, bool]]]] = {}
     fingers: dict[str, int] = {}
+    folders = gripper_folders(data)
     for entry in read_index(Path(data)):
         if entry["split"] != split or (grippers and entry["gripper"] not in grippers):
             continue
@@ -101,7 +104,7 @@ def evaluate_observed(
         arrays, _ = read_shard(Path(data) / entry["shard"])
         if "label_points" not in arrays:
             continue
-        gripper = gripper_by_name_or_folder(entry["gripper"])
+        gripper = gripper_by_name_or_folder(folders.get(entry["gripper"], entry["gripper"]))
         fingers[gripper.name] = gripper.n_fingers
         cloud = generator.input_cloud(ObjectCloud(arrays["points"].astype(float), arrays["normals"].astype(float)))
         proposal = generator.scores(cloud, gripper)
