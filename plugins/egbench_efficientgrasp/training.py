@@ -29,7 +29,7 @@ import numpy as np
 
 from egbench.errors import ConfigError
 from egbench.runlog import ProgressLog, run_folder
-from egbench_efficientgrasp.data import Sample, dataset_grippers, load_samples, workspace_tips
+from egbench_efficientgrasp.data import Sample, dataset_grippers, gripper_folders, load_samples, workspace_tips
 
 CHECKPOINT = "checkpoint.pt"
 MODEL = "model.pt"
@@ -307,7 +307,7 @@ def train(
     model = PSSN(config.net()).to(device)
     workspaces = {}
     for name in sorted(hashes):
-        tips = torch.as_tensor(workspace_tips(name), dtype=torch.float32)
+        tips = torch.as_tensor(workspace_tips(gripper_folders(data).get(name, name)), dtype=torch.float32)
         if tips.shape[1] <= model.config.max_fingers:
             workspaces[name] = pad_workspace(tips, model.config.max_fingers)
     for folder in config.ae_grippers:  # e.g. generated grippers (egbench gripper generate): a wider gripper space
