@@ -15,7 +15,7 @@ from egbench.geometry import apply
 from egbench.grasp.metrics import gqs, object_frame
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
-from egbench.interfaces import ContactGenerator, ContactSet, IKSolver, Scene
+from egbench.interfaces import ContactGenerator, ContactSet, IKSolver, Scene, point_scores_of
 from egbench.objects.asset import ObjectAsset
 from egbench.trial.budget import CallTimeout, call_budget
 from egbench.trial.checks import InvalidPluginOutput, check_contact_sets
@@ -53,6 +53,8 @@ def run_trial(
     try:
         with timed(timings, "propose"), call_budget(settings.propose_timeout_s):
             proposed = generator.propose(cloud, gripper, plugin_rng)
+        # for the recording only (a generator's optional ``Proposals``), read before the check rebuilds the list
+        out["point_scores"] = point_scores_of(proposed)
         sets = check_contact_sets(proposed, gripper)
     except CallTimeout as exc:
         detail = f"contact generator {spec.generator!r}: propose {exc} (propose_timeout_s)"
