@@ -25,5 +25,10 @@ class SimulatorUnavailableError(EgbenchError):
     """A backend cannot run on this machine (no render device, missing system library)."""
 
 
+class UnsupportedGripperError(EgbenchError):
+    """A contact generator cannot represent this gripper (UniGrasp: a closed-loop hand). A trial records it as the
+    closed failure reason ``unsupported_gripper``, not as an error."""
+
+
 class StoreError(EgbenchError):
     pass

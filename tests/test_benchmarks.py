@@ -54,3 +54,27 @@ def test_efficientgrasp_inference(tmp_path):
     assert generate.returncode == 0, generate.stderr[-3000:]
     out = run_benchmark("efficientgrasp.py", "--data", data, "--split", "train")
     assert "peak RSS growth" in out
+
+
+def test_features_table_i(tmp_path):
+    from test_efficientgrasp import make_dataset
+
+    data = make_dataset(tmp_path / "spheres", ("parallel_jaw", "ruth"), (3, 1))
+    out = run_benchmark(
+        "features.py",
+        "--data",
+        data,
+        "--grippers",
+        "parallel_jaw",
+        "ruth",
+        "--methods",
+        "efficientgrasp",
+        "unigrasp",
+        "--config",
+        "tiny",
+        "--steps",
+        1,
+    )
+    assert "| parallel_jaw | UniGrasp | 3 × 256 × 3 |" in out
+    assert "| ruth | UniGrasp | unsupported (closed loops): failed (0) |" in out
+    assert "EfficientGrasp / UniGrasp, beside the paper's" in out

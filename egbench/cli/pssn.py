@@ -16,6 +16,13 @@ def train_pssn(
     data: Annotated[Path, typer.Option(help="dataset directory (egbench data generate)")],
     out: Annotated[Path, typer.Option(help="run folder: progress.csv, checkpoint.pt, model.pt")],
     config: Annotated[str, typer.Option(help="network sizes: small (CPU) or paper")] = "small",
+    feature: Annotated[
+        str,
+        typer.Option(
+            help="gripper feature: efficientgrasp (fingertip workspace), unigrasp (link clouds at the 2^D + 1 "
+            "operation modes) or unigrasp-insufficient (3 of them); the PSSN and its training are the same"
+        ),
+    ] = "efficientgrasp",
     device: Annotated[str, typer.Option(help="cpu or cuda")] = "cpu",
     resume: Annotated[bool, typer.Option("--resume", help="continue the run in --out from its checkpoint")] = False,
     seed: Annotated[int, typer.Option(help="seed of weights, batches and augmentation")] = 0,
@@ -36,20 +43,24 @@ def train_pssn(
     threads: Annotated[int, typer.Option(min=1, help="torch threads")] = 1,
     rrd: Annotated[Path | None, typer.Option(help="also write the curves as rerun scalars to this .rrd")] = None,
 ) -> None:
-    """Train the workspace autoencoder, then PSSN stages 1, 2 and 3 one after another (earlier ones frozen).
+    """Train the gripper autoencoder, then PSSN stages 1, 2 and 3 one after another (earlier ones frozen).
     With --resume the run's own settings are used (the checkpoint's), whatever the other options say."""
     import torch
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from egbench.cli import _console
     from egbench.errors import ConfigError
+    from egbench_efficientgrasp.networks import GRIPPER_FEATURES
     from egbench_efficientgrasp.training import PHASES, TrainConfig, train
 
     if device == "cuda" and not torch.cuda.is_available():
         raise ConfigError("--device cuda: torch sees no CUDA device here")
+    if feature not in GRIPPER_FEATURES:
+        raise ConfigError(f"--feature {feature}: one of {', '.join(GRIPPER_FEATURES)}")
     torch.set_num_threads(threads)
     train_config = TrainConfig(
         config=config,
+        feature=feature,
         seed=seed,
         ae_epochs=ae_epochs,
         stage_epochs=tuple(epochs),
@@ -102,6 +113,13 @@ def eval_pssn(
     ),
     markdown: Annotated[bool, typer.Option("--markdown", help="print the table as Markdown")] = False,
     threads: Annotated[int, typer.Option(min=1, help="torch threads")] = 1,
+    modes: Annotated[
+        str | None,
+        typer.Option(
+            help="a UniGrasp model only: 'insufficient' computes its gripper feature from 3 operation modes "
+            "instead of all 2^D + 1 (with --cloud label)"
+        ),
+    ] = None,
 ) -> None:
     """Top-1 and Top-10 accuracy within 5 mm per stage and per gripper (the paper's Table II)."""
     import torch
@@ -113,8 +131,10 @@ def eval_pssn(
 
     torch.set_num_threads(threads)
     model = checkpoint or shipped_model_path()
+    if modes not in (None, "all", "insufficient"):
+        raise ConfigError(f"--modes {modes}: all or insufficient")
     if cloud == "label":
-        rows = evaluate(model, data, split, gripper, device)
+        rows = evaluate(model, data, split, gripper, device, modes)
     elif cloud == "observed":
         if complete not in ("none", "mirror"):
             raise ConfigError(f"--complete {complete}: none or mirror")

@@ -147,6 +147,19 @@ def _columns(summaries: list[GroupSummary]) -> list[str]:
     return [*GROUP_BY, *config, "trials", "success", "mean GQS", "IK err (mm)", "failures", "errors"]
 
 
+UNSUPPORTED = "unsupported_gripper"
+
+
+def success_cell(s: GroupSummary) -> str:
+    """The success rate; "failed (0)" where the method cannot represent the gripper at all (every trial
+    ``unsupported_gripper``), as the paper shows UniGrasp on RUTH."""
+    if not s.trials:
+        return "-"
+    if s.failures.get(UNSUPPORTED, 0) == s.trials:
+        return "failed (0)"
+    return f"{100 * s.success_rate:.1f}%"
+
+
 def _cells(s: GroupSummary, with_config: bool) -> list[str]:
     failures = ", ".join(f"{k} {v}" for k, v in sorted(s.failures.items())) or "-"
     errors = ", ".join(f"{k.removeprefix('error:')} {v}" for k, v in sorted(s.errors.items())) or "-"
@@ -154,7 +167,7 @@ def _cells(s: GroupSummary, with_config: bool) -> list[str]:
         *s.key,
         *([s.config] if with_config else []),
         str(s.trials),
-        f"{100 * s.success_rate:.1f}%" if s.trials else "-",
+        success_cell(s),
         "-" if math.isnan(s.mean_gqs) else f"{s.mean_gqs:.3f}",
         "-" if math.isnan(s.mean_ik_error_mm) else f"{s.mean_ik_error_mm:.1f}",
         failures,

@@ -11,6 +11,7 @@ import numpy as np
 
 from egbench.config.presets import ProtocolSettings
 from egbench.config.seeding import derive_seed
+from egbench.errors import UnsupportedGripperError
 from egbench.geometry import apply
 from egbench.grasp.metrics import gqs, object_frame
 from egbench.hands.arm import Arm
@@ -49,7 +50,10 @@ def run_trial(
     if len(cloud.points) == 0:
         return {**out, "failure": FailureReason.GENERATOR_EMPTY, "detail": "object not visible to the camera"}
     with timed(timings, "propose"):
-        sets = generator.propose(cloud, gripper, plugin_rng)
+        try:
+            sets = generator.propose(cloud, gripper, plugin_rng)
+        except UnsupportedGripperError as exc:
+            return {**out, "failure": FailureReason.UNSUPPORTED_GRIPPER, "detail": str(exc)}
     out["sets"] = sets
     if not sets:
         return {**out, "failure": FailureReason.GENERATOR_EMPTY}

@@ -24,6 +24,7 @@ class FailureReason(enum.StrEnum):
     SLIPPED = "slipped"
     SIM_UNSTABLE = "sim_unstable"
     GENERATOR_EMPTY = "generator_empty"
+    UNSUPPORTED_GRIPPER = "unsupported_gripper"  # the generator's method cannot represent this hand (UniGrasp: RUTH)
 
     @staticmethod
     def error(exc: BaseException) -> str:

@@ -3,7 +3,8 @@
 A view counts for a stage when it has ground truth at that stage (a positive set; triples only for N ≥ 3). The
 network runs as at inference (no teacher forcing): the stage's k-th best set is right when every member lies
 within 5 mm of a distinct member of one ground-truth set of that stage. ``chance`` is the Top-1 of a uniformly
-random point for stage 1 (the share of points within 5 mm of a positive point), for scale.
+random point for stage 1 (the share of points within 5 mm of a positive point), for scale. A gripper the model's
+gripper encoder cannot represent (UniGrasp: closed loops) gets a row marked ``unsupported``: "failed (0)".
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from egbench_efficientgrasp.data import load_samples, workspace_tips
+from egbench_efficientgrasp.data import load_samples
 
 STAGES = (1, 2, 3)
 
@@ -26,26 +27,49 @@ class Row:
     top1: dict[int, float]
     top10: dict[int, float]
     chance1: float
+    unsupported: bool = False
 
 
 def evaluate(
-    model_path: Path, data: Path, split: str = "test", grippers: list[str] | None = None, device: str = "cpu"
+    model_path: Path,
+    data: Path,
+    split: str = "test",
+    grippers: list[str] | None = None,
+    device: str = "cpu",
+    modes: str | None = None,
 ) -> list[Row]:
+    """Table II rows. ``modes`` (a UniGrasp model only): ``insufficient`` gives the network the feature of three
+    operation modes instead of the ones it was trained with (the *I* row without a model of its own)."""
     import torch
 
+    from egbench.errors import UnsupportedGripperError
+    from egbench.hands.folders import gripper_by_name_or_folder
     from egbench_efficientgrasp.networks import near_truth
     from egbench_efficientgrasp.training import Views, group_by_fingers, load_model, pad_truth, stage_hits
 
     model, _ = load_model(model_path, device)
+    if modes is not None:
+        if not hasattr(model.autoencoder, "subset"):
+            from egbench.errors import ConfigError
+
+            raise ConfigError(f"{model_path}: --modes is for a UniGrasp model (this one is {model.config.feature})")
+        model.autoencoder.subset = modes
     samples = load_samples(data, (split,), grippers=grippers)
-    views = Views(samples, model, device)
-    names = sorted({s.gripper for s in samples})
+    features, unsupported = {}, {}
     with torch.no_grad():
-        features = {
-            n: model.gripper_feature(torch.as_tensor(workspace_tips(n), dtype=torch.float32).to(device)) for n in names
-        }
+        for name in sorted({s.gripper for s in samples}):
+            gripper = gripper_by_name_or_folder(name)
+            try:
+                features[name] = model.feature_of(gripper)
+            except UnsupportedGripperError:
+                unsupported[name] = gripper.n_fingers
+    samples = [s for s in samples if s.gripper in features]
+    rows = [Row(n, f, {}, {}, {}, float("nan"), unsupported=True) for n, f in unsupported.items()]
+    if not samples:
+        return rows
+    views = Views(samples, model, device)
+    names = sorted(features)
     hits = stage_hits(model, views, features, group_by_fingers(samples), 8)
-    rows = []
     for name in names:
         mine = [i for i, s in enumerate(samples) if s.gripper == name]
         chance = []
@@ -60,7 +84,7 @@ def evaluate(
                 row.top1[stage] = float(np.mean([a for a, _ in scored]))
                 row.top10[stage] = float(np.mean([b for _, b in scored]))
         rows.append(row)
-    return rows
+    return sorted(rows, key=lambda r: r.gripper)
 
 
 def match_points(proposed: np.ndarray, truth: np.ndarray, radius: float = 0.005) -> np.ndarray:
@@ -84,6 +108,7 @@ def evaluate_observed(
     """Table II from what a trial gives the generator: the observed cloud (optionally mirror-completed) in, the
     proposed sets matched by position (5 mm) against the positives labelled on the whole surface."""
     from egbench.dataset.shards import read_index, read_shard
+    from egbench.errors import UnsupportedGripperError
     from egbench.hands.folders import gripper_by_name_or_folder
     from egbench.interfaces import ObjectCloud
     from egbench_efficientgrasp.generator import EfficientGraspConfig, EfficientGraspContactGenerator
@@ -93,6 +118,7 @@ def evaluate_observed(
     )
     hits: dict[str, dict[int, list[tuple[bool, bool]]]] = {}
     fingers: dict[str, int] = {}
+    unsupported: set[str] = set()
     for entry in read_index(Path(data)):
         if entry["split"] != split or (grippers and entry["gripper"] not in grippers):
             continue
@@ -104,7 +130,11 @@ def evaluate_observed(
         gripper = gripper_by_name_or_folder(entry["gripper"])
         fingers[gripper.name] = gripper.n_fingers
         cloud = generator.input_cloud(ObjectCloud(arrays["points"].astype(float), arrays["normals"].astype(float)))
-        proposal = generator.scores(cloud, gripper)
+        try:
+            proposal = generator.scores(cloud, gripper)
+        except UnsupportedGripperError:
+            unsupported.add(gripper.name)
+            continue
         label = arrays["label_points"].astype(float)
         truths = [np.flatnonzero(arrays["point_count"] > 0)[:, None], arrays["pairs"].reshape(-1, 2)]
         if gripper.n_fingers >= 3:
@@ -113,7 +143,7 @@ def evaluate_observed(
             sets = proposal.sets[stage - 1][0, :10].cpu().numpy()
             hit = match_points(cloud.points[sets], label[truths[stage - 1]])
             hits.setdefault(gripper.name, {}).setdefault(stage, []).append((bool(hit[0]), bool(hit.any())))
-    rows = []
+    rows = [Row(n, fingers[n], {}, {}, {}, float("nan"), unsupported=True) for n in sorted(unsupported)]
     for name in sorted(hits):
         row = Row(name, fingers[name], {}, {}, {}, float("nan"))
         for stage, scored in hits[name].items():
@@ -121,10 +151,12 @@ def evaluate_observed(
             row.top1[stage] = float(np.mean([a for a, _ in scored]))
             row.top10[stage] = float(np.mean([b for _, b in scored]))
         rows.append(row)
-    return rows
+    return sorted(rows, key=lambda r: r.gripper)
 
 
 def _cell(row: Row, stage: int, which: str) -> str:
+    if row.unsupported:
+        return "failed (0)" if stage <= min(row.n_fingers, 3) else "–"
     values = row.top1 if which == "top1" else row.top10
     return f"{100 * values[stage]:.1f}" if stage in values else "–"
 

@@ -96,10 +96,9 @@ class EfficientGraspContactGenerator:
         return Path(self.config.checkpoint) if self.config.checkpoint else shipped_model_path()
 
     def gripper_feature(self, gripper: Gripper):
-        """The workspace encoder's feature of this gripper, once per folder content hash."""
+        """The model's gripper feature of this gripper (the workspace encoder's; UniGrasp's for a UniGrasp model),
+        once per folder content hash."""
         import torch
-
-        from egbench.hands.workspace import fingertip_workspace
 
         if gripper.content_hash not in self._features:
             model, _ = _model(self.model_path, self.config.device)
@@ -108,9 +107,8 @@ class EfficientGraspContactGenerator:
                     f"efficientgrasp: {gripper.name} has {gripper.n_fingers} fingers; the model takes at most "
                     f"{model.config.max_fingers}"
                 )
-            tips = torch.as_tensor(fingertip_workspace(gripper).tips_palm, dtype=torch.float32)
             with torch.no_grad():
-                self._features[gripper.content_hash] = model.gripper_feature(tips.to(self.config.device))
+                self._features[gripper.content_hash] = model.feature_of(gripper)
         return self._features[gripper.content_hash]
 
     def scores(self, cloud: ObjectCloud, gripper: Gripper):

@@ -34,6 +34,7 @@ class NetConfig:
     """Sizes of every network. ``small`` is the CPU default, ``paper`` the paper's (k₁ 1024, k₂ = k₃ 512) with
     the original code's five set-abstraction levels, ``tiny`` for tests."""
 
+    feature: str = "efficientgrasp"  # the gripper feature: efficientgrasp, unigrasp, unigrasp-insufficient
     max_fingers: int = 5
     decoder_rows: int = 256
     workspace_scale: float = 10.0  # m → dm inside the autoencoder
@@ -48,6 +49,8 @@ class NetConfig:
     k1: int = 64
     k2: int = 32
     k3: int = 32
+    cloud_points: int = 2048  # unigrasp: points of each operation mode's link cloud
+    cloud_decoder_points: int = 512  # unigrasp: points the cloud decoder reconstructs
 
     @staticmethod
     def named(name: str) -> NetConfig:
@@ -79,6 +82,8 @@ class NetConfig:
                 k1=16,
                 k2=8,
                 k3=8,
+                cloud_points=256,
+                cloud_decoder_points=64,
             )
         raise ValueError(f"unknown network config {name!r}; known: small, paper, tiny")
 
@@ -99,6 +104,24 @@ class NetConfig:
 
 
 # --- the gripper feature -------------------------------------------------------------------------------------------
+#
+# A gripper encoder has ``dim`` (the feature's size), ``gripper_input(gripper)`` (its input tensors, or
+# ``UnsupportedGripperError``), ``feature(inputs)`` (the feature, in eval mode for inference) and
+# ``ae_loss(inputs of every gripper, rng, rows, n_clouds)`` (one autoencoder training step's loss). EfficientGrasp's
+# is the workspace autoencoder below; UniGrasp's the link-cloud autoencoder of ``egbench_unigrasp.feature``.
+
+GRIPPER_FEATURES = ("efficientgrasp", "unigrasp", "unigrasp-insufficient")
+
+
+def gripper_encoder(config: NetConfig) -> nn.Module:
+    """The gripper-feature network that ``config.feature`` names."""
+    if config.feature == "efficientgrasp":
+        return WorkspaceAutoencoder(config)
+    if config.feature in GRIPPER_FEATURES:
+        from egbench_unigrasp.feature import PointCloudAutoencoder
+
+        return PointCloudAutoencoder(config)
+    raise ValueError(f"unknown gripper feature {config.feature!r}; known: {', '.join(GRIPPER_FEATURES)}")
 
 
 def pad_workspace(tips: torch.Tensor, max_fingers: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -135,6 +158,8 @@ def coupled_chamfer(
 
 
 class WorkspaceAutoencoder(nn.Module):
+    dim = 256
+
     def __init__(self, config: NetConfig):
         super().__init__()
         self.config = config
@@ -171,6 +196,32 @@ class WorkspaceAutoencoder(nn.Module):
         """Coupled Chamfer of the reconstruction, in the scaled units (dm²), mean over the batch."""
         s = self.config.workspace_scale
         return coupled_chamfer(self.decode(self.encode(tips, mask)) * s, tips * s, mask).mean()
+
+    def gripper_input(self, gripper) -> tuple[torch.Tensor, torch.Tensor]:
+        """The padded fingertip workspace (4096 rows) and its finger mask."""
+        from egbench.errors import UnsupportedGripperError
+        from egbench.hands.workspace import fingertip_workspace
+
+        if gripper.n_fingers > self.config.max_fingers:
+            raise UnsupportedGripperError(
+                f"efficientgrasp: {gripper.name} has {gripper.n_fingers} fingers; the model takes at most "
+                f"{self.config.max_fingers}"
+            )
+        tips = torch.as_tensor(fingertip_workspace(gripper, rows=4096).tips_palm, dtype=torch.float32)
+        return pad_workspace(tips, self.config.max_fingers)
+
+    def feature(self, inputs: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
+        tips, mask = inputs
+        return self.encode(tips[None], mask[None])[0]
+
+    def ae_loss(self, inputs: list, rng, rows: int, n_clouds: int = 0) -> torch.Tensor:
+        """One step: ``rows`` random rows of every gripper's workspace (``n_clouds`` is UniGrasp's)."""
+        tips, masks = [], []
+        for t, m in inputs:
+            chosen = torch.as_tensor(rng.choice(len(t), size=min(rows, len(t)), replace=False))
+            tips.append(t[chosen])
+            masks.append(m)
+        return self.loss(torch.stack(tips), torch.stack(masks))
 
 
 # --- the object backbone -------------------------------------------------------------------------------------------
@@ -320,13 +371,14 @@ class PSSN(nn.Module):
     def __init__(self, config: NetConfig):
         super().__init__()
         self.config = config
-        self.autoencoder = WorkspaceAutoencoder(config)
+        self.autoencoder = gripper_encoder(config)
+        G = self.autoencoder.dim
         self.backbone = PointNet2Seg(config)
-        self.fuse = _mlp1d((config.fused, config.fused), self.backbone.out_features + 256)
+        self.fuse = _mlp1d((config.fused, config.fused), self.backbone.out_features + G)
         H = config.head_hidden
         self.stage1 = _mlp1d((H, H // 2, 1), config.fused + 7, last_plain=True)
-        self.stage2 = SetHead(config.fused, H)
-        self.stage3 = SetHead(config.fused, H)
+        self.stage2 = SetHead(config.fused, H, G)
+        self.stage3 = SetHead(config.fused, H, G)
 
     def stage_modules(self, stage: int) -> list[nn.Module]:
         """The modules a stage trains (sequential schedule): stage 1 the backbone, fusion and point head."""
@@ -336,6 +388,12 @@ class PSSN(nn.Module):
         """(L, N, 3) workspace → (256,) feature (the encoder as it is: call in eval mode for inference)."""
         padded, mask = pad_workspace(tips, self.config.max_fingers)
         return self.autoencoder.encode(padded[None], mask[None])[0]
+
+    def feature_of(self, gripper) -> torch.Tensor:
+        """The gripper feature of a ``Gripper`` with this model's gripper encoder (``autoencoder.dim`` long); raises
+        ``UnsupportedGripperError`` for a hand the encoder cannot represent. Call in eval mode, under no_grad."""
+        device = next(self.parameters()).device
+        return self.autoencoder.feature(tuple(t.to(device) for t in self.autoencoder.gripper_input(gripper)))
 
     def features(
         self, xyz: torch.Tensor, normals: torch.Tensor, g: torch.Tensor, plan: Plan | None = None

@@ -2,8 +2,11 @@
 
 Phases, in order (the paper's schedule: each stage trained with the earlier ones frozen):
 
-1. ``ae``: the workspace autoencoder on every gripper of the dataset (random row subsets each step), coupled
-   Chamfer loss. Its encoder is then frozen and each gripper's 256-d feature computed once from all its rows.
+1. ``ae``: the gripper autoencoder on every gripper of the dataset: EfficientGrasp's workspace autoencoder
+   (random row subsets each step, coupled Chamfer loss) or, with ``feature`` ``unigrasp``/``unigrasp-insufficient``,
+   UniGrasp's link-cloud autoencoder (``egbench_unigrasp.feature``: random operation modes and points, Chamfer).
+   Its encoder is then frozen and each gripper's feature computed once (256-d, or UniGrasp's 768-d). Grippers the
+   encoder cannot represent (UniGrasp: closed loops) are left out of every phase, their views too.
 2. ``stage1``: backbone, fusion and point head on the training views (rotated about the vertical axis at random,
    a valid augmentation: the labels are about the object and the table); ListNet loss over every point, the
    targets being the points within 5 mm of a point of a positive set.
@@ -27,9 +30,9 @@ from typing import Any
 
 import numpy as np
 
-from egbench.errors import ConfigError
+from egbench.errors import ConfigError, UnsupportedGripperError
 from egbench.runlog import ProgressLog, run_folder
-from egbench_efficientgrasp.data import Sample, dataset_grippers, load_samples, workspace_tips
+from egbench_efficientgrasp.data import Sample, dataset_grippers, load_samples
 
 CHECKPOINT = "checkpoint.pt"
 MODEL = "model.pt"
@@ -42,10 +45,12 @@ PROGRESS_FIELDS = ["phase", "epoch", "steps", "loss", "test_top1", "test_top10",
 @dataclasses.dataclass(frozen=True)
 class TrainConfig:
     config: str = "small"  # network sizes: NetConfig.named
+    feature: str = "efficientgrasp"  # the gripper feature (networks.GRIPPER_FEATURES): the one thing that differs
     seed: int = 0
     ae_epochs: int = 20  # of ``ae_steps_per_epoch`` steps
     ae_steps_per_epoch: int = 50
-    ae_rows: int = 512  # rows of each workspace per step
+    ae_rows: int = 512  # rows of each workspace (points of each cloud) per step
+    ae_clouds: int = 4  # unigrasp: operation modes of each gripper per step
     stage_epochs: tuple[int, int, int] = (30, 30, 30)
     batch_size: int = 8
     lr: float = 2e-3  # the paper's Adam learning rate
@@ -57,7 +62,7 @@ class TrainConfig:
     def net(self):
         from egbench_efficientgrasp.networks import NetConfig
 
-        net = NetConfig.named(self.config)
+        net = dataclasses.replace(NetConfig.named(self.config), feature=self.feature)
         if self.k is not None:
             net = dataclasses.replace(net, k1=self.k[0], k2=self.k[1], k3=self.k[2])
         return net
@@ -290,7 +295,8 @@ def train(
     stops after that many epochs of this call (for tests and time-boxed runs; ``--resume`` continues)."""
     import torch
 
-    from egbench_efficientgrasp.networks import PSSN, listnet_loss, pad_workspace
+    from egbench.hands.folders import gripper_by_name_or_folder
+    from egbench_efficientgrasp.networks import PSSN, listnet_loss
 
     data, out = Path(data), Path(out)
     checkpoint_path = out / CHECKPOINT
@@ -301,14 +307,19 @@ def train(
         config = TrainConfig.from_dict(state["train_config"])
     torch.manual_seed(config.seed)
     hashes = {n: h for n, h in dataset_grippers(data).items() if n not in config.exclude}
-    train_samples = load_samples(data, ("train",), exclude=list(config.exclude))
-    test_samples = load_samples(data, ("test",), exclude=list(config.exclude))
     model = PSSN(config.net()).to(device)
-    workspaces = {}
+    workspaces: dict[str, tuple] = {}  # gripper → its encoder's input (the name is older than UniGrasp's clouds)
+    unsupported: dict[str, str] = {}
     for name in sorted(hashes):
-        tips = torch.as_tensor(workspace_tips(name), dtype=torch.float32)
-        if tips.shape[1] <= model.config.max_fingers:
-            workspaces[name] = pad_workspace(tips, model.config.max_fingers)
+        try:
+            inputs = model.autoencoder.gripper_input(gripper_by_name_or_folder(name))
+        except UnsupportedGripperError as exc:
+            unsupported[name] = str(exc)
+            continue
+        workspaces[name] = tuple(t.to(device) for t in inputs)
+    left_out = [*config.exclude, *unsupported]
+    train_samples = load_samples(data, ("train",), exclude=left_out)
+    test_samples = load_samples(data, ("test",), exclude=left_out)
     phase_index, epoch, steps, wall_before = 0, 0, 0, 0.0
     if state is not None:
         model.load_state_dict(state["model"])
@@ -322,15 +333,13 @@ def train(
     features: dict[str, Any] = {}
     cache: dict[str, Any] = {}
     optimiser = None
-    meta = {"data": str(data), "grippers": hashes, "train_config": config.to_dict()}
+    hashes = {n: h for n, h in hashes.items() if n in workspaces}
+    meta = {"data": str(data), "grippers": hashes, "unsupported": unsupported, "train_config": config.to_dict()}
 
     def gripper_features():
         model.autoencoder.eval()
         with torch.no_grad():
-            return {
-                n: model.autoencoder.encode(t[None].to(device), m[None].to(device))[0]
-                for n, (t, m) in workspaces.items()
-            }
+            return {n: model.autoencoder.feature(inputs) for n, inputs in workspaces.items()}
 
     def cache_features():
         model.eval()
@@ -371,14 +380,9 @@ def train(
                 model.eval()
                 if phase == "ae":
                     model.autoencoder.train()
+                    inputs = [workspaces[name] for name in sorted(workspaces)]
                     for _ in range(config.ae_steps_per_epoch):
-                        tips, masks = [], []
-                        for name in sorted(workspaces):
-                            t, m = workspaces[name]
-                            rows = torch.as_tensor(rng.choice(len(t), size=min(config.ae_rows, len(t)), replace=False))
-                            tips.append(t[rows])
-                            masks.append(m)
-                        loss = model.autoencoder.loss(torch.stack(tips).to(device), torch.stack(masks).to(device))
+                        loss = model.autoencoder.ae_loss(inputs, rng, config.ae_rows, config.ae_clouds)
                         optimiser.zero_grad()
                         loss.backward()
                         optimiser.step()

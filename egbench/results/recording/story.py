@@ -202,6 +202,9 @@ def _why(r: TrialResult, settings: ProtocolSettings, n_fingers: int) -> str:
         return f"Unreachable: {why}{worst}. Nothing was executed; the planned hand is drawn as a ghost."
     if failure == FailureReason.GENERATOR_EMPTY:
         return f"No contacts: {d.get('detail', 'the generator proposed no contact sets')}. Nothing was executed."
+    if failure == FailureReason.UNSUPPORTED_GRIPPER:
+        why = d.get("detail", "the generator cannot represent this hand")
+        return f"Unsupported gripper: {why}. Nothing was executed."
     if failure.startswith("error:"):
         message = str(d.get("error", failure)).strip().splitlines()
         return f"Error: {message[-1] if message else failure}."
