@@ -11,7 +11,9 @@ size on disk for the small and the paper configs (the saved weights without the 
 ratios EfficientGrasp/UniGrasp beside the paper's.
 
 Each measurement runs in a fresh child process (one torch thread), so its peak resident memory is its own: "peak
-memory" is the growth of the peak RSS over the RSS just before the measured step. Run on demand, never in CI.
+memory" is the growth of the peak RSS over the RSS just before the measured step. Times are the process's CPU
+time (``time.process_time``: one thread, so the compute itself, not what other jobs on a shared machine took).
+Run on demand, never in CI.
 """
 
 from __future__ import annotations
@@ -60,8 +62,12 @@ def net(method: str, config: str):
 
 
 def child_extract(method: str, gripper_name: str, config: str) -> dict:
+    import scipy.spatial  # noqa: F401 — imports are not extraction
     import torch
+    import trimesh  # noqa: F401
 
+    import egbench.hands.workspace  # noqa: F401
+    import egbench_unigrasp.feature  # noqa: F401
     from egbench.errors import UnsupportedGripperError
     from egbench.hands.folders import gripper_by_name_or_folder
     from egbench_efficientgrasp.networks import PSSN
@@ -70,15 +76,15 @@ def child_extract(method: str, gripper_name: str, config: str) -> dict:
     model = PSSN(net(method, config)).eval()
     gripper = gripper_by_name_or_folder(gripper_name)
     before = rss_mb()
-    start = time.perf_counter()
+    start = time.process_time()
     try:
         with torch.no_grad():
             inputs = model.autoencoder.gripper_input(gripper)
-            built = time.perf_counter()
+            built = time.process_time()
             feature = model.autoencoder.feature(inputs)
     except UnsupportedGripperError as exc:
         return {"unsupported": str(exc)}
-    end = time.perf_counter()
+    end = time.process_time()
     shape = tuple(inputs[0].shape)
     if method == "efficientgrasp":
         size = {"clouds": 1, "points": shape[0], "point_dims": 3 * gripper.n_fingers}
@@ -121,12 +127,12 @@ def child_train(method: str, data: Path, config: str, steps: int, what: str) -> 
         before = rss_mb()
         times = []
         for _ in range(steps + 1):
-            start = time.perf_counter()
+            start = time.process_time()
             loss = model.autoencoder.ae_loss(batch, rng, train_config.ae_rows, train_config.ae_clouds)
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
-            times.append(time.perf_counter() - start)
+            times.append(time.process_time() - start)
         step_s = float(np.median(times[1:]))
         return {"peak_mb": max(0.0, peak_mb() - before), "epoch_s": {"ae": step_s * train_config.ae_steps_per_epoch}}
     samples = load_samples(data, ("train",), exclude=[n for n in dataset_grippers(data) if n not in inputs])
@@ -155,7 +161,7 @@ def child_train(method: str, data: Path, config: str, steps: int, what: str) -> 
         before = rss_mb()
         times = []
         for chunk in chunks:
-            start = time.perf_counter()
+            start = time.process_time()
             if stage == 1:
                 xyz, normals, plan = views.batch(chunk, rng)
                 g = torch.stack([features[samples[i].gripper] for i in chunk])
@@ -168,7 +174,7 @@ def child_train(method: str, data: Path, config: str, steps: int, what: str) -> 
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
-            times.append(time.perf_counter() - start)
+            times.append(time.process_time() - start)
         if stage == 1:
             out["peak_mb"] = max(0.0, peak_mb() - before)
         timed = times[1:] or times
@@ -260,9 +266,7 @@ def main() -> None:
     sizes = {m: run_child({"kind": "size", "method": m}) for m in args.methods}
 
     print(f"## Feature extraction per gripper (config {args.config}, one torch thread, no cache)\n")
-    print(
-        "| gripper | method | input (clouds × points × dims) | build input (s) | encode (s) | total (s) | peak (MB) |"
-    )
+    print("| gripper | method | input (clouds × points × dims) | build (CPU s) | encode | total | peak (MB) |")
     print("|---|---|---|---|---|---|---|")
     for g in args.grippers:
         for m in args.methods:
@@ -278,9 +282,7 @@ def main() -> None:
 
     if train:
         print("\n## Training (per method, the dataset's training views)\n")
-        print(
-            "| method | peak MB, AE step | peak MB, stage-1 step (batch 8) | s/epoch AE | stage 1 | stage 2 | stage 3 |"
-        )
+        print("| method | peak MB, AE step | peak MB, stage-1 step (batch 8) | CPU s/epoch: AE | stage 1 | 2 | 3 |")
         print("|---|---|---|---|---|---|---|")
         for m, t in train.items():
             cells = " | ".join(fmt(t.get(k), 1) for k in ("ae", "stage1", "stage2", "stage3"))
@@ -304,7 +306,7 @@ def main() -> None:
         e = sum(extract[("efficientgrasp", g)]["extract_s"] for g in both) / max(1, len(both))
         u = sum(extract[("unigrasp", g)]["extract_s"] for g in both) / max(1, len(both))
         pe, pu = PAPER["extract_s"]
-        print(f"| feature extraction (s, mean over {len(both)} grippers) | {e:.3f} | {u:.3f} | {ratio(e, u)} | "
+        print(f"| feature extraction (CPU s, mean over {len(both)} grippers) | {e:.3f} | {u:.3f} | {ratio(e, u)} | "
               f"{pe} | {pu} | {pe / pu:.2f} |")  # fmt: skip
         em = sum(extract[("efficientgrasp", g)]["peak_mb"] for g in both) / max(1, len(both))
         um = sum(extract[("unigrasp", g)]["peak_mb"] for g in both) / max(1, len(both))
