@@ -71,3 +71,27 @@ def test_planning_rate():
 
 def test_store_rate():
     assert "results/s" in run_benchmark("store_rate.py", "--results", 20)
+
+
+def test_features_table_i(tmp_path):
+    from test_efficientgrasp import make_dataset
+
+    data = make_dataset(tmp_path / "spheres", ("parallel_jaw", "ruth"), (3, 1))
+    out = run_benchmark(
+        "features.py",
+        "--data",
+        data,
+        "--grippers",
+        "parallel_jaw",
+        "ruth",
+        "--methods",
+        "efficientgrasp",
+        "unigrasp",
+        "--config",
+        "tiny",
+        "--steps",
+        1,
+    )
+    assert "| parallel_jaw | UniGrasp | 3 × 256 × 3 |" in out
+    assert "| ruth | UniGrasp | unsupported (closed loops): failed (0) |" in out
+    assert "EfficientGrasp / UniGrasp, beside the paper's" in out

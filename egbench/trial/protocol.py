@@ -11,6 +11,7 @@ import numpy as np
 
 from egbench.config.presets import ProtocolSettings
 from egbench.config.seeding import derive_seed
+from egbench.errors import UnsupportedGripperError
 from egbench.geometry import apply
 from egbench.grasp.metrics import gqs, object_frame
 from egbench.hands.arm import Arm
@@ -56,6 +57,8 @@ def run_trial(
         # for the recording only (a generator's optional ``Proposals``), read before the check rebuilds the list
         out["point_scores"] = point_scores_of(proposed)
         sets = check_contact_sets(proposed, gripper)
+    except UnsupportedGripperError as exc:
+        return {**out, "failure": FailureReason.UNSUPPORTED_GRIPPER, "detail": str(exc)}
     except CallTimeout as exc:
         detail = f"contact generator {spec.generator!r}: propose {exc} (propose_timeout_s)"
         return {**out, "failure": FailureReason.GENERATOR_TIMEOUT, "detail": detail}

@@ -34,6 +34,7 @@ class FailureReason(enum.StrEnum):
     SOLVER_INVALID = "solver_invalid"
     GENERATOR_TIMEOUT = "generator_timeout"
     SOLVER_TIMEOUT = "solver_timeout"
+    UNSUPPORTED_GRIPPER = "unsupported_gripper"  # the generator's method cannot represent this hand (UniGrasp: RUTH)
 
     @staticmethod
     def error(exc: BaseException) -> str:

@@ -206,6 +206,9 @@ def _why(r: TrialResult, settings: ProtocolSettings, n_fingers: int) -> str:
         return f"Invalid plugin output: {d.get('detail', failure)}. Nothing was executed."
     if failure in (FailureReason.GENERATOR_TIMEOUT, FailureReason.SOLVER_TIMEOUT):
         return f"Too slow: {d.get('detail', failure)}. Nothing was executed; the next run tries it again."
+    if failure == FailureReason.UNSUPPORTED_GRIPPER:
+        why = d.get("detail", "the generator cannot represent this hand")
+        return f"Unsupported gripper: {why}. Nothing was executed."
     if failure.startswith("error:"):
         message = str(d.get("error", failure)).strip().splitlines()
         return f"Error: {message[-1] if message else failure}."
