@@ -107,8 +107,8 @@ def child_train(method: str, data: Path, config: str, steps: int, what: str) -> 
     from egbench.errors import UnsupportedGripperError
     from egbench.hands.folders import gripper_by_name_or_folder
     from egbench_efficientgrasp.data import dataset_grippers, load_samples
-    from egbench_efficientgrasp.networks import PSSN, listnet_loss
-    from egbench_efficientgrasp.training import TrainConfig, Views, point_targets, stage_batch
+    from egbench_efficientgrasp.networks import PSSN
+    from egbench_efficientgrasp.training import TrainConfig, Views, stage_step
 
     train_config = TrainConfig(config=config, feature=method)
     torch.manual_seed(0)
@@ -162,18 +162,7 @@ def child_train(method: str, data: Path, config: str, steps: int, what: str) -> 
         times = []
         for chunk in chunks:
             start = time.process_time()
-            if stage == 1:
-                xyz, normals, plan = views.batch(chunk, rng)
-                g = torch.stack([features[samples[i].gripper] for i in chunk])
-                _, logits = model.features(xyz, normals, g, plan)
-                truth, mask = views.truth(chunk, 1)
-                loss = listnet_loss(logits, point_targets(xyz, truth, mask))
-            else:
-                logits, target, valid = stage_batch(model, views, cache, chunk, stage, rng)
-                loss = listnet_loss(logits, target, valid)
-            optimiser.zero_grad()
-            loss.backward()
-            optimiser.step()
+            stage_step(model, views, features, cache, chunk, stage, rng, optimiser, rng)
             times.append(time.process_time() - start)
         if stage == 1:
             out["peak_mb"] = max(0.0, peak_mb() - before)

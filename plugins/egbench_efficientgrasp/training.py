@@ -195,6 +195,28 @@ def stage_batch(model, views: Views, cache, indices, stage: int, rng: np.random.
 # --- evaluation ----------------------------------------------------------------------------------------------------
 
 
+def stage_step(model, views: Views, features: dict, cache, chunk: list[int], stage: int, rng, optimiser, rotation_rng):
+    """One optimiser step of a PSSN stage on the views ``chunk`` (stage 1: rotated by ``rotation_rng`` when given);
+    returns the ListNet loss. The training loop and the Table I benchmark take the same step."""
+    import torch
+
+    from egbench_efficientgrasp.networks import listnet_loss
+
+    if stage == 1:
+        xyz, normals, plan = views.batch(chunk, rotation_rng)
+        g = torch.stack([features[views.samples[i].gripper] for i in chunk])
+        _, logits = model.features(xyz, normals, g, plan)
+        truth, mask = views.truth(chunk, 1)
+        loss = listnet_loss(logits, point_targets(xyz, truth, mask))
+    else:
+        logits, target, valid = stage_batch(model, views, cache, chunk, stage, rng)
+        loss = listnet_loss(logits, target, valid)
+    optimiser.zero_grad()
+    loss.backward()
+    optimiser.step()
+    return loss.detach().item()
+
+
 def stage_hits(model, views: Views, features: dict, indices_by_n: dict[int, list[int]], batch_size: int, upto: int = 3):
     """Per sample: per stage (1-based, up to ``upto``) (top-1 hit, top-10 hit) of the full pipeline, as at
     inference (no teacher forcing)."""
@@ -297,7 +319,7 @@ def train(
     import torch
 
     from egbench.hands.folders import gripper_by_name_or_folder
-    from egbench_efficientgrasp.networks import PSSN, listnet_loss
+    from egbench_efficientgrasp.networks import PSSN
 
     data, out = Path(data), Path(out)
     checkpoint_path = out / CHECKPOINT
@@ -402,19 +424,9 @@ def train(
                     order = rng.permutation(indices)
                     for b in range(0, len(order), config.batch_size):
                         chunk = [int(i) for i in order[b : b + config.batch_size]]
-                        if stage == 1:
-                            xyz, normals, plan = views.batch(chunk, rng if config.rotate else None)
-                            g = torch.stack([features[train_samples[i].gripper] for i in chunk])
-                            _, logits = model.features(xyz, normals, g, plan)
-                            truth, mask = views.truth(chunk, 1)
-                            loss = listnet_loss(logits, point_targets(xyz, truth, mask))
-                        else:
-                            logits, target, valid = stage_batch(model, views, cache, chunk, stage, rng)
-                            loss = listnet_loss(logits, target, valid)
-                        optimiser.zero_grad()
-                        loss.backward()
-                        optimiser.step()
-                        losses.append(loss.detach().item())
+                        rotation_rng = rng if config.rotate else None
+                        loss = stage_step(model, views, features, cache, chunk, stage, rng, optimiser, rotation_rng)
+                        losses.append(loss)
                         steps += 1
                 epoch += 1
                 done_here += 1
