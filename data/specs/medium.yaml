@@ -8,7 +8,7 @@
 name: medium
 seed: 0
 simulator: mujoco
-protocol: efficientgrasp-v1
+protocol: efficientgrasp-v2  # labels accepted by the IK's rule and executed as v2 (issue 11), as the small spec
 grippers: [barrett_bh8_280, parallel_jaw, ruth, kinova_kg3, robotiq_3f]
 splits:
   train:
