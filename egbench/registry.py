@@ -42,17 +42,6 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
 }
 _EXTRA_OF_MODULE = {module: extra for extra, modules in EXTRA_MODULES.items() for module in modules}
 
-# The extra each built-in plugin needs, also where it imports it only when used (a simulator's first scene, a
-# policy's first solve), so that ``egbench plugins`` names it before a trial fails.
-BUILTIN_EXTRAS: dict[tuple[str, str], str] = {
-    ("simulators", "mujoco"): "mujoco",
-    ("simulators", "pybullet"): "pybullet",
-    ("simulators", "sapien"): "sapien",
-    ("object_sets", "pybullet_data"): "pybullet",
-    ("ik_solvers", "sac"): "learning",
-    ("contact_generators", "efficientgrasp"): "learning",
-}
-
 
 def install_hint(extra: str) -> str:
     return f"pip install 'egbench[{extra}]'"
@@ -67,18 +56,30 @@ def extra_for_import_error(exc: BaseException | None) -> str | None:
     return None
 
 
-def _missing_modules(extra: str) -> list[str]:
-    import importlib.util
+def _installed(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # a module set to None in sys.modules, a broken package
+        return False
 
-    missing = []
-    for module in EXTRA_MODULES[extra]:
-        try:
-            found = importlib.util.find_spec(module) is not None
-        except (ImportError, ValueError):  # a module set to None in sys.modules, a broken package
-            found = False
-        if not found:
-            missing.append(module)
-    return missing
+
+@dataclasses.dataclass(frozen=True)
+class Requirement:
+    """One module a plugin declares in ``requires``: ``"module"`` or ``"module install hint"``. A module that an extra
+    of egbench provides gets that extra's install command as its hint."""
+
+    module: str
+    hint: str
+    extra: str | None
+
+    @staticmethod
+    def parse(text: str) -> Requirement:
+        module, _, hint = text.partition(" ")
+        extra = _EXTRA_OF_MODULE.get(module.split(".")[0])
+        return Requirement(module, hint or (install_hint(extra) if extra else ""), extra)
+
+    def __str__(self) -> str:
+        return f"{self.module} ({self.hint})" if self.hint else self.module
 
 
 @dataclasses.dataclass(frozen=True)
@@ -168,54 +169,39 @@ class Registry:
         self._loaded[key] = obj
         return obj
 
-    def missing_extra(self, kind: str, name: str) -> str | None:
-        """The extra of egbench a plugin needs and this environment lacks: for a built-in plugin from its known
-        needs, for any plugin from the import its loading failed on."""
-        extra = BUILTIN_EXTRAS.get((kind, name))
-        if extra is not None and self.info(kind, name).distribution == "egbench" and _missing_modules(extra):
-            return extra
-        try:
-            self.get(kind, name)
-        except PluginLoadError as exc:
-            return extra_for_import_error(exc)
-        return None
-
     def load_status(self, kind: str, name: str) -> str:
+        """One path for every plugin, built-in or not: it loads, or the import it failed on names an extra; it
+        loaded, and what it declares in ``requires`` is installed, or the missing modules name their extra."""
         if not re.match(PLUGIN_NAME, name):
             return f"invalid name: suites accept only {PLUGIN_NAME} (rename the entry point)"
-        extra = self.missing_extra(kind, name)
-        if extra is not None:
-            missing = ", ".join(_missing_modules(extra))
-            return f"needs the {extra} extra ({missing} missing): {install_hint(extra)}"
         try:
             self.get(kind, name)
         except PluginLoadError as exc:
+            if extra := extra_for_import_error(exc):
+                missing = ", ".join(m for m in EXTRA_MODULES[extra] if not _installed(m))
+                return f"needs the {extra} extra ({missing} missing): {install_hint(extra)}"
             return f"failed: {exc.__cause__!r}" if exc.__cause__ else f"failed: {exc}"
-        if missing := self.missing_requirements(kind, name):
-            return f"missing: {', '.join(missing)}"
+        missing = self.missing_requirements(kind, name)
+        extras = {r.extra for r in missing}
+        if len(extras) == 1 and (extra := extras.pop()) is not None:
+            return f"needs the {extra} extra ({', '.join(r.module for r in missing)} missing): {install_hint(extra)}"
+        if missing:
+            return f"missing: {', '.join(map(str, missing))}"
         return "ok"
 
-    def missing_requirements(self, kind: str, name: str) -> list[str]:
-        """What a loaded plugin declares it imports when first used (its ``requires``: module names, each with an
-        optional install hint after a space) and is not installed: a plugin that lists fine but cannot run."""
+    def missing_requirements(self, kind: str, name: str) -> list[Requirement]:
+        """What a loaded plugin declares it imports when first used (its ``requires``) and is not installed: a
+        plugin that lists fine but cannot run."""
         plugin = self.get(kind, name)
-        missing = []
-        for requirement in getattr(plugin, "requires", ()):
-            module, _, hint = requirement.partition(" ")
-            try:
-                found = importlib.util.find_spec(module) is not None
-            except (ImportError, ValueError):
-                found = False
-            if not found:
-                missing.append(f"{module} ({hint})" if hint else module)
-        return missing
+        requirements = [Requirement.parse(text) for text in getattr(plugin, "requires", ())]
+        return [r for r in requirements if not _installed(r.module)]
 
     def check_requirements(self, kind: str, name: str, where: str = "") -> None:
         """A one-line ``PluginLoadError`` for a plugin whose declared dependencies are not installed."""
         if missing := self.missing_requirements(kind, name):
             raise PluginLoadError(
-                f"{where + ' ' if where else ''}{kind[:-1].replace('_', ' ')} {name!r} needs {', '.join(missing)}, "
-                "which is not installed"
+                f"{where + ' ' if where else ''}{kind[:-1].replace('_', ' ')} {name!r} needs "
+                f"{', '.join(map(str, missing))}, which is not installed"
             )
 
     def _entry_point(self, kind: str, name: str) -> md.EntryPoint:

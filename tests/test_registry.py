@@ -23,6 +23,9 @@ def test_distribution(tmp_path, monkeypatch):
 
             class NotASolver:
                 pass
+
+            class NeedsTorchAndMore(Generator):
+                requires = ("torch", "egbench_no_such_module pip install no-such-module")
             """
         )
     )
@@ -33,6 +36,7 @@ def test_distribution(tmp_path, monkeypatch):
         "[egbench.contact_generators]\n"
         "testgen = egbench_testdist:Generator\n"
         "broken = egbench_testdist_missing:Generator\n"
+        "needy = egbench_testdist:NeedsTorchAndMore\n"
         "[egbench.ik_solvers]\n"
         "notasolver = egbench_testdist:NotASolver\n"
     )
@@ -43,7 +47,7 @@ def test_distribution(tmp_path, monkeypatch):
 
 def test_lists_names_with_provenance_without_importing(test_distribution):
     registry = Registry(test_distribution)
-    assert registry.names("contact_generators") == ["broken", "testgen"]
+    assert registry.names("contact_generators") == ["broken", "needy", "testgen"]
     info = registry.info("contact_generators", "testgen")
     assert (info.distribution, info.version, info.group) == ("egbench-testdist", "0.3.1", "egbench.contact_generators")
     assert "egbench_testdist" not in sys.modules
@@ -60,7 +64,7 @@ def test_unknown_name_lists_known_ones_and_suggests(test_distribution):
     with pytest.raises(UnknownPluginError) as exc:
         registry.get("contact_generators", "testgne")
     message = str(exc.value)
-    assert "known: broken, testgen" in message and "Did you mean 'testgen'?" in message
+    assert "known: broken, needy, testgen" in message and "Did you mean 'testgen'?" in message
     assert "\n" not in message
 
 
@@ -80,7 +84,7 @@ def test_plugin_without_its_methods_is_rejected_on_load(test_distribution):
 
 def test_disabled_plugins_are_hidden(test_distribution):
     registry = Registry(test_distribution, disabled=["testgen"])
-    assert registry.names("contact_generators") == ["broken"]
+    assert registry.names("contact_generators") == ["broken", "needy"]
     with pytest.raises(UnknownPluginError, match="disabled"):
         registry.get("contact_generators", "testgen")
 
@@ -156,13 +160,23 @@ def test_engines_and_heavy_parts_are_extras_that_all_and_the_install_script_cove
     import tomllib
     from pathlib import Path
 
-    from egbench.registry import BUILTIN_EXTRAS, EXTRA_MODULES
+    from egbench.registry import EXTRA_MODULES, Registry, Requirement
 
     repo = Path(__file__).resolve().parents[1]
     project = tomllib.loads((repo / "pyproject.toml").read_text())["project"]
     extras = project["optional-dependencies"]
     core = " ".join(project["dependencies"])
-    assert set(EXTRA_MODULES) | set(BUILTIN_EXTRAS.values()) <= set(extras) - {"all", "dev"}
+    assert set(EXTRA_MODULES) <= set(extras) - {"all", "dev"}
+    # every heavy module a built-in plugin declares is one an extra provides, so its status names that extra
+    registry = Registry.default()
+    declared = {
+        Requirement.parse(text).extra
+        for kind in ("simulators", "ik_solvers", "contact_generators", "object_sets")
+        for name in registry.names(kind)
+        if registry.info(kind, name).distribution == "egbench"
+        for text in getattr(registry.get(kind, name), "requires", ())
+    }
+    assert declared == {"mujoco", "pybullet", "sapien", "learning"}
     assert extras["all"] == [f"egbench[{','.join(sorted(EXTRA_MODULES, key=list(extras).index))}]"]
     for heavy in ("mujoco", "pybullet", "sapien", "torch", "ray"):
         assert heavy not in core
@@ -206,7 +220,7 @@ def test_a_name_that_breaks_the_naming_rule_is_listed_as_invalid_not_ok(test_dis
 
     bad = md.EntryPoint("Bad-Name", "egbench_testdist:Generator", "egbench.contact_generators")
     registry = Registry([*test_distribution, bad])
-    assert registry.names("contact_generators") == ["Bad-Name", "broken", "testgen"]  # listed, so it can be shown
+    assert registry.names("contact_generators") == ["Bad-Name", "broken", "needy", "testgen"]  # listed, so it can be shown
     assert registry.load_status("contact_generators", "Bad-Name").startswith("invalid name: suites accept only")
     assert registry.load_status("contact_generators", "testgen") == "ok"
     with pytest.raises(UnknownPluginError) as exc:  # not offered as a known name either
@@ -260,3 +274,13 @@ def test_a_plugin_whose_heavy_dependency_is_missing_is_listed_and_refused_as_suc
     lines = out.stderr.strip().splitlines()
     assert out.returncode != 0 and len(lines) == 1 and "Traceback" not in out.stderr, out.stderr
     assert f"{suite}:" in lines[0] and "ik_solvers.0: ik solver 'sac' needs torch" in lines[0], lines[0]
+
+
+def test_a_third_party_plugin_declares_its_heavy_modules_as_the_built_ins_do(test_distribution):
+    # one path for every plugin: torch is installed here, the other module is not and keeps the author's hint
+    registry = Registry(test_distribution)
+    assert registry.load_status("contact_generators", "needy") == (
+        "missing: egbench_no_such_module (pip install no-such-module)"
+    )
+    with pytest.raises(PluginLoadError, match=r"^suite.yaml:3: contact generator 'needy' needs egbench_no_such_module"):
+        registry.check_requirements("contact_generators", "needy", "suite.yaml:3:")

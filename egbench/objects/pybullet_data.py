@@ -32,6 +32,7 @@ class PybulletDataConfig(BaseModel):
 
 class PybulletDataObjectSet:
     Config = PybulletDataConfig
+    requires = ("pybullet_data",)  # the object files ship with pybullet
 
     def __init__(self, config: PybulletDataConfig, seed: int):
         self.config = config

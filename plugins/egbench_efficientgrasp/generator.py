@@ -86,7 +86,7 @@ def mirror_complete(points: np.ndarray, normals: np.ndarray, rng: np.random.Gene
 
 class EfficientGraspContactGenerator:
     Config = EfficientGraspConfig
-    requires = ("torch pip install 'egbench[learning]'",)  # imported when the network is first used
+    requires = ("torch",)  # imported when the network is first used
 
     def __init__(self, config: EfficientGraspConfig | None = None):
         self.config = config or EfficientGraspConfig()

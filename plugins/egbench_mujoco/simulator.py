@@ -49,6 +49,7 @@ def _route_warnings(mujoco) -> None:
 
 class MujocoSimulator:
     Config = MujocoConfig
+    requires = ("mujoco",)  # imported when the first scene is built
 
     def __init__(self, config: MujocoConfig | None = None):
         self.config = config or MujocoConfig()

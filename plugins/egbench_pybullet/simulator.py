@@ -48,6 +48,7 @@ class PybulletConfig(BaseModel):
 
 class PybulletSimulator:
     Config = PybulletConfig
+    requires = ("pybullet",)  # imported when the first scene is built
 
     def __init__(self, config: PybulletConfig | None = None):
         self.config = config or PybulletConfig()

@@ -26,7 +26,7 @@ class SacConfig(PlanSettings):
 
 class SacIKSolver:
     Config = SacConfig
-    requires = ("torch pip install 'egbench[learning]'",)  # imported when a policy is first loaded
+    requires = ("torch", "torchrl")  # imported when a policy is first loaded
 
     def __init__(self, config: SacConfig | None = None):
         self.config = config or SacConfig()

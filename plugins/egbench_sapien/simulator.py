@@ -37,6 +37,7 @@ class SapienConfig(BaseModel):
 
 class SapienSimulator:
     Config = SapienConfig
+    requires = ("sapien",)  # imported when the first scene is built
 
     def __init__(self, config: SapienConfig | None = None):
         self.config = config or SapienConfig()
