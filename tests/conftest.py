@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -95,6 +96,15 @@ def every_engine(test):
         if name in ENGINE_MARKS:
             test = ENGINE_MARKS[name](test)
     return test
+
+
+# The CLI as a fresh process of this interpreter: the `egbench` script on PATH may belong to another environment.
+EGBENCH_CLI = [sys.executable, "-c", "from egbench.cli import main; main()"]
+
+
+def egbench_command(*args: object) -> list[str]:
+    """``egbench ARGS...`` as a subprocess command line."""
+    return [*EGBENCH_CLI, *map(str, args)]
 
 
 def write_suite(path: Path, **fields) -> Path:

@@ -2,12 +2,11 @@
 
 import contextlib
 import subprocess
-import sys
 
 import pytest
-from conftest import REPO, write_suite
+from conftest import EGBENCH_CLI, REPO, write_suite
 
-CLI = [sys.executable, "-c", "from egbench.cli import main; main()"]
+CLI = EGBENCH_CLI
 
 
 def egbench(*args, cwd=REPO, env=None):

@@ -16,13 +16,14 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from conftest import EGBENCH_CLI
 
 pytestmark = [pytest.mark.mujoco, pytest.mark.slow]
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "egbench-example-plugin"
 DISTRIBUTION = "egbench-example-plugin"
 # `python -m egbench.cli` does not work (a package without __main__.py), so call the console entry directly.
-EGBENCH = [sys.executable, "-c", "from egbench.cli import main; main()"]
+EGBENCH = EGBENCH_CLI
 
 
 @pytest.fixture(scope="module")

@@ -6,16 +6,15 @@ import os
 import signal
 import sqlite3
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
-from conftest import write_suite
+from conftest import EGBENCH_CLI, write_suite
 
 pytestmark = [pytest.mark.mujoco, pytest.mark.slow]
 
-CLI = [sys.executable, "-c", "from egbench.cli import main; main()"]
+CLI = EGBENCH_CLI
 PATIENCE_S = 300  # how long a test waits for the run to reach the state it attacks (not a timing assertion)
 
 

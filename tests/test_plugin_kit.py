@@ -8,11 +8,10 @@ import hashlib
 import json
 import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest
-from conftest import registered, write_suite
+from conftest import EGBENCH_CLI, registered, write_suite
 from test_plugin_outputs import FAULTY, FAULTY_EPS, registry_with
 
 from egbench.config.suite import load_suite
@@ -130,7 +129,7 @@ def test_exported_clouds_are_the_clouds_the_trials_see(tmp_path, monkeypatch):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(FAULTY), os.environ.get("PYTHONPATH")]))}
     # The CLI: the faulty plugin is not registered there, so export a copy of the suite without it.
     plain = write_suite(tmp_path / "plain.yaml", object_sets=[{"name": "primitives", "count": 2}], trials_per_object=2)
-    cmd = [sys.executable, "-c", "from egbench.cli import main; main()", "export", "clouds", str(plain)]
+    cmd = [*EGBENCH_CLI, "export", "clouds", str(plain)]
     done = subprocess.run([*cmd, "--out", str(tmp_path / "clouds")], env=env, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "wrote 4 clouds (seen by 4 trials) and index.json" in done.stdout

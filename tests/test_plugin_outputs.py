@@ -10,12 +10,11 @@ import os
 import signal
 import sqlite3
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
-from conftest import write_suite
+from conftest import egbench_command, write_suite
 
 from egbench.config.suite import load_suite
 from egbench.registry import GROUPS, Registry
@@ -158,15 +157,7 @@ def test_ctrl_c_with_two_workers_does_not_wait_for_a_sleeping_propose(tmp_path):
     }
     suite = write_suite(tmp_path / "s.yaml", **fields)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(FAULTY), os.environ.get("PYTHONPATH", "")])}
-    cmd = [
-        sys.executable,
-        "-c",
-        "from egbench.cli import main; main()",
-        "run",
-        str(suite),
-        "--out",
-        str(tmp_path / "o"),
-    ]
+    cmd = egbench_command("run", suite, "--out", tmp_path / "o")
     log = (tmp_path / "log.txt").open("w")
     proc = subprocess.Popen(
         [*cmd, "--no-record", "--workers", "2"], stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True
@@ -202,15 +193,7 @@ def test_the_propose_budget_interrupts_plugin_code_in_pool_workers(tmp_path):
     }
     suite = write_suite(tmp_path / "s.yaml", **fields)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(FAULTY), os.environ.get("PYTHONPATH", "")])}
-    cmd = [
-        sys.executable,
-        "-c",
-        "from egbench.cli import main; main()",
-        "run",
-        str(suite),
-        "--out",
-        str(tmp_path / "o"),
-    ]
+    cmd = egbench_command("run", suite, "--out", tmp_path / "o")
     done = subprocess.run([*cmd, "--no-record", "--workers", "2"], env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
     with sqlite3.connect(tmp_path / "o" / "results.sqlite") as db:

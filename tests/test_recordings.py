@@ -11,12 +11,11 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import REPO, write_suite
+from conftest import EGBENCH_CLI, REPO, write_suite
 
 from egbench.results.recording.browse import RecordingFilter
 from egbench.results.recording.story import application_id
@@ -336,7 +335,7 @@ def test_recording_filters_match_gripper_object_failure_and_trial():
 
 def _view(*args, env_extra=None):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    cli = [sys.executable, "-c", "from egbench.cli import main; main()", "view", *map(str, args)]
+    cli = [*EGBENCH_CLI, "view", *map(str, args)]
     return subprocess.run(cli, capture_output=True, text=True, cwd=REPO, env={**env, **(env_extra or {})}, timeout=120)
 
 

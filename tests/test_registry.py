@@ -220,7 +220,8 @@ def test_a_name_that_breaks_the_naming_rule_is_listed_as_invalid_not_ok(test_dis
 
     bad = md.EntryPoint("Bad-Name", "egbench_testdist:Generator", "egbench.contact_generators")
     registry = Registry([*test_distribution, bad])
-    assert registry.names("contact_generators") == ["Bad-Name", "broken", "needy", "testgen"]  # listed, so it can be shown
+    # listed, so it can be shown
+    assert registry.names("contact_generators") == ["Bad-Name", "broken", "needy", "testgen"]
     assert registry.load_status("contact_generators", "Bad-Name").startswith("invalid name: suites accept only")
     assert registry.load_status("contact_generators", "testgen") == "ok"
     with pytest.raises(UnknownPluginError) as exc:  # not offered as a known name either

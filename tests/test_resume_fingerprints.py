@@ -8,11 +8,10 @@ import json
 import os
 import sqlite3
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from conftest import write_suite
+from conftest import EGBENCH_CLI, write_suite
 from test_plugin_outputs import write_distribution
 
 pytestmark = pytest.mark.mujoco
@@ -28,7 +27,7 @@ class MyGenerator(RandomContactGenerator):
 
 def _run(site: Path, *args: str) -> str:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
-    cmd = [sys.executable, "-c", "from egbench.cli import main; main()", *args]
+    cmd = [*EGBENCH_CLI, *args]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
     return done.stdout

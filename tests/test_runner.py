@@ -4,11 +4,10 @@ import os
 import signal
 import sqlite3
 import subprocess
-import sys
 import time
 
 import pytest
-from conftest import write_suite
+from conftest import egbench_command, write_suite
 
 from egbench.config.suite import load_suite
 from egbench.registry import Registry
@@ -43,18 +42,7 @@ def test_second_run_skips_finished_trials(tmp_path, registry):
 def test_killed_run_resumes_without_losing_finished_trials(tmp_path):
     suite = write_suite(tmp_path / "s.yaml", object_sets=[{"name": "primitives", "count": 3}])
     out = tmp_path / "out"
-    cmd = [
-        sys.executable,
-        "-c",
-        "from egbench.cli import main; main()",
-        "run",
-        str(suite),
-        "--out",
-        str(out),
-        "--no-record",
-        "--workers",
-        "1",
-    ]
+    cmd = egbench_command("run", suite, "--out", out, "--no-record", "--workers", 1)
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:

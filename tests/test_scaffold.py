@@ -9,11 +9,12 @@ import subprocess
 import sys
 
 import pytest
+from conftest import EGBENCH_CLI
 
 from egbench.errors import ConfigError
 from egbench.scaffold import KINDS, write_skeleton
 
-EGBENCH = [sys.executable, "-c", "from egbench.cli import main; main()"]
+EGBENCH = EGBENCH_CLI
 
 
 @pytest.mark.mujoco
