@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -34,7 +36,11 @@ def rpy_matrix(rpy) -> np.ndarray:
 
 
 def quat_wxyz(R: np.ndarray) -> np.ndarray:
-    x, y, z, w = Rotation.from_matrix(R).as_quat()
+    kernels = _rotation_kernels()
+    if kernels is None:
+        x, y, z, w = Rotation.from_matrix(R).as_quat()
+    else:
+        x, y, z, w = kernels.as_quat(kernels.from_matrix(np.asarray(R, float)[None], False), False)[0]
     return np.array([w, x, y, z])
 
 
@@ -98,14 +104,77 @@ def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(3) + K + K @ K / (1 + c)
 
 
-def interpolate_poses(T0: np.ndarray, T1: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Poses at fractions s ∈ [0, 1] between two poses: linear in position, slerp in rotation → (K, 4, 4)."""
+def _slerp_public(R0: np.ndarray, R1: np.ndarray, s: np.ndarray) -> np.ndarray:
     from scipy.spatial.transform import Slerp
 
+    return Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([R0, R1])))(s).as_matrix()
+
+
+def _slerp_kernels(kernels, R0: np.ndarray, R1: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """``_slerp_public`` as the same calls of scipy's Cython kernels that ``Rotation`` and ``Slerp`` make, in the
+    same order on the same arrays, without their Python layer (which costs ~0.5 ms a call)."""
+    if len(s) and not (s.min() >= 0.0 and s.max() <= 1.0):
+        return _slerp_public(R0, R1, s)  # its error message
+    q = np.stack([_matrix_quat(kernels, R0), _matrix_quat(kernels, R1)])  # from_matrix of both, row by row
+    q0 = kernels.from_quat(q[:1], normalize=False, copy=True, scalar_first=False)
+    q1 = kernels.from_quat(q[1:], normalize=False, copy=True, scalar_first=False)
+    relative = kernels.from_quat(
+        np.asarray(kernels.compose_quat(kernels.inv(q0), q1)), normalize=True, copy=False, scalar_first=False
+    )
+    rotvec = np.asarray(kernels.as_rotvec(relative, False))
+    ind = np.zeros(len(s), dtype=np.intp)  # Slerp's interval of every s in [0, 1]: the one
+    alpha = (s - 0.0) / 1.0  # (s - times[0]) / timedelta[0]
+    start = kernels.from_quat(np.take(np.asarray(q0), ind, axis=0), normalize=False, copy=True, scalar_first=False)
+    steps = kernels.from_rotvec(rotvec[ind[:, None], np.arange(3)] * alpha[:, None], False)
+    composed = kernels.from_quat(
+        np.asarray(kernels.compose_quat(start, steps)), normalize=True, copy=False, scalar_first=False
+    )
+    return np.asarray(kernels.as_matrix(composed))
+
+
+_RECENT_QUATS: dict[bytes, np.ndarray] = {}
+
+
+def _matrix_quat(kernels, R: np.ndarray) -> np.ndarray:
+    """``from_matrix`` of one rotation matrix (its checks cost ~80 µs), remembered for the last few matrices: a
+    wrist moved tick by tick slerps from the pose it was last sent to, whose quaternion is then already known."""
+    key = R.tobytes()
+    q = _RECENT_QUATS.get(key)
+    if q is None:
+        if len(_RECENT_QUATS) >= 8:
+            _RECENT_QUATS.pop(next(iter(_RECENT_QUATS)))
+        q = _RECENT_QUATS[key] = np.asarray(kernels.from_matrix(R[None], False))[0]
+    return q
+
+
+@functools.cache
+def _rotation_kernels():
+    """scipy's Cython rotation kernels (a private module), used where they give exactly what the public
+    ``Rotation``/``Slerp`` give: checked once, bit for bit, on random poses; else None (the public API is used)."""
+    try:
+        import scipy.spatial.transform._rotation_cy as kernels
+
+        rng = np.random.default_rng(0)
+        R = Rotation.random(8, random_state=rng).as_matrix()
+        s = np.concatenate([[0.0, 1.0], rng.random(6)])
+        for R0, R1 in zip(R[::2], R[1::2], strict=True):
+            if not np.array_equal(_slerp_kernels(kernels, R0, R1, s), _slerp_public(R0, R1, s)):
+                return None
+            x, y, z, w = Rotation.from_matrix(R0).as_quat()
+            if not np.array_equal(kernels.as_quat(kernels.from_matrix(R0[None], False), False)[0], [x, y, z, w]):
+                return None
+        return kernels
+    except Exception:  # another scipy: the public API
+        return None
+
+
+def interpolate_poses(T0: np.ndarray, T1: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Poses at fractions s ∈ [0, 1] between two poses: linear in position, slerp in rotation → (K, 4, 4)."""
     s = np.asarray(s, float)
-    rots = Rotation.from_matrix(np.stack([T0[:3, :3], T1[:3, :3]]))
+    kernels = _rotation_kernels()
+    R0, R1 = np.asarray(T0[:3, :3], float), np.asarray(T1[:3, :3], float)
     out = np.zeros((len(s), 4, 4))
-    out[:, :3, :3] = Slerp([0.0, 1.0], rots)(s).as_matrix()
+    out[:, :3, :3] = _slerp_public(R0, R1, s) if kernels is None else _slerp_kernels(kernels, R0, R1, s)
     out[:, :3, 3] = (1 - s)[:, None] * T0[:3, 3] + s[:, None] * T1[:3, 3]
     out[:, 3, 3] = 1.0
     return out

@@ -155,3 +155,49 @@ def test_one_worker_keeps_the_trial_timeout_and_rebuilds_what_a_stopped_trial_le
     fresh = load_suite(write_suite(tmp_path / "c.yaml"))
     assert run_suite(fresh, tmp_path / "fresh", registry, workers=1, record=False).errors == 0
     assert _outcomes(tmp_path / "out") == _outcomes(tmp_path / "fresh")
+
+
+def _row(result):
+    """A stored result without what may differ between runs of one trial (the phase timings)."""
+    return (result.trial_id, result.success, result.failure, result.gqs, result.ik_error_mm, result.details)
+
+
+def test_a_worker_reusing_its_scene_gives_a_trial_the_row_a_fresh_worker_gives(tmp_path, registry):
+    # A worker keeps its scene (and MuJoCo its model and renderer) across trials and objects: nothing a trial
+    # leaves behind may reach the next, so a trial run after others is the trial run first in a new worker.
+    from egbench.config.suite import expand
+    from egbench.results.workers import WorkerContext
+
+    specs = expand(load_suite(write_suite(tmp_path / "s.yaml", trials_per_object=1)), registry)
+    first, other = specs[0], next(s for s in specs if s.object_name != specs[0].object_name)
+    fresh = WorkerContext(registry)
+    try:
+        alone = fresh.run(first, None, False)
+    finally:
+        fresh.close()
+    worker = WorkerContext(registry)
+    try:
+        rows = [_row(worker.run(spec, None, False)) for spec in (first, other, first, first)]
+    finally:
+        worker.close()
+    assert rows[0] == rows[2] == rows[3] == _row(alone) and rows[1][0] == other.trial_id
+    assert alone.details.get("sim_steps")  # it ran the physics: the comparison covers execution
+
+
+def test_scene_groups_go_whole_to_one_worker_until_only_stealing_is_left(tmp_path, registry):
+    from egbench.config.suite import expand
+    from egbench.results.runner import SceneDispatch, scene_groups
+
+    specs = expand(load_suite(write_suite(tmp_path / "s.yaml", trials_per_object=3)), registry)
+    specs.sort(key=lambda s: (s.object_name, s.trial_index))
+    groups = scene_groups(specs)
+    assert [len(g) for g in groups] == [3, 3] and {g[0].object_name for g in groups} == {s.object_name for s in specs}
+    dispatch = SceneDispatch(specs, lanes=2)
+    got = [dispatch.next(0), dispatch.next(1)]  # each worker its own group
+    assert [s.object_name for s in got] == [groups[0][0].object_name, groups[1][0].object_name]
+    got += [dispatch.next(0), dispatch.next(0)]  # worker 0 goes on with its group
+    assert all(s.object_name == groups[0][0].object_name for s in got[2:])
+    stolen = dispatch.next(0)  # no group left: worker 0 takes worker 1's last waiting trial
+    assert stolen is groups[1][-1]
+    got += [stolen, dispatch.next(1), dispatch.next(0), dispatch.next(1)]
+    assert got[-2:] == [None, None] and sorted(s.trial_id for s in got[:-2]) == sorted(s.trial_id for s in specs)

@@ -14,23 +14,22 @@ def farthest_point_sampling(points: np.ndarray, m: int, rng: np.random.Generator
         # Fewer points than asked: keep them all, repeating some so the cloud always has m points.
         extra = rng.choice(n, size=m - n, replace=True) if m > n else np.zeros(0, int)
         return np.concatenate([np.arange(n), extra])
-    # Coordinates as three contiguous columns: each step is a few fused passes over memory, not an (n, 3) temporary.
-    x, y, z = np.ascontiguousarray(np.asarray(points, float).T)
+    # Coordinates as three contiguous rows, and every step six passes into preallocated buffers (the squared
+    # distance summed as (dx² + dy²) + dz², in that order, so the choice is the same on every platform's numpy).
+    xyz = np.ascontiguousarray(np.asarray(points, float).T)
     chosen = np.empty(m, dtype=int)
     chosen[0] = rng.integers(n)
     dist = np.full(n, np.inf)
-    step = np.empty(n)
+    squares = np.empty((3, n))
+    d = np.empty(n)
     for i in range(m):
         if i:
             chosen[i] = int(dist.argmax())
         c = chosen[i]
-        np.subtract(x, x[c], out=step)
-        np.square(step, out=step)
-        d = step.copy()
-        np.subtract(y, y[c], out=step)
-        d += np.square(step, out=step)
-        np.subtract(z, z[c], out=step)
-        d += np.square(step, out=step)
+        np.subtract(xyz, xyz[:, c : c + 1], out=squares)
+        np.square(squares, out=squares)
+        np.add(squares[0], squares[1], out=d)
+        np.add(d, squares[2], out=d)
         np.minimum(dist, d, out=dist)
     return chosen
 

@@ -149,29 +149,89 @@ def _pool_result(spec: TrialSpec, future: cf.Future, timeout_s: float) -> TrialR
         return error_result(spec, exc)
 
 
+def scene_groups(specs: Iterable[TrialSpec]) -> list[list[TrialSpec]]:
+    """Runs of consecutive trials that share a scene (simulator, arm, gripper, object): a worker builds it once."""
+    groups: list[list[TrialSpec]] = []
+    for spec in specs:
+        if groups and _scene_key(groups[-1][0]) == _scene_key(spec):
+            groups[-1].append(spec)
+        else:
+            groups.append([spec])
+    return groups
+
+
+def _scene_key(spec: TrialSpec) -> tuple:
+    return (spec.simulator, spec.arm, spec.gripper, spec.object_set, spec.object_name)
+
+
+AHEAD = 2  # trials handed to each worker before it asks for more, so it never waits for the next one
+
+
+class SceneDispatch:
+    """Which trial each of ``lanes`` workers runs next: whole scene groups (``scene_groups``) in suite order, so
+    two workers never build the same scene for trials one of them could run on it; a worker that finds no group
+    left takes the last waiting trial of the worker with the most waiting, so none idles while trials wait."""
+
+    def __init__(self, specs: Iterable[TrialSpec], lanes: int):
+        self.groups = collections.deque(scene_groups(specs))
+        self.waiting: list[collections.deque[TrialSpec]] = [collections.deque() for _ in range(lanes)]
+
+    def next(self, lane: int) -> TrialSpec | None:
+        if not self.waiting[lane]:
+            if self.groups:
+                self.waiting[lane].extend(self.groups.popleft())
+            else:
+                busiest = max(self.waiting, key=len)
+                if not busiest:
+                    return None
+                self.waiting[lane].append(busiest.pop())
+        return self.waiting[lane].popleft()
+
+
 def run_in_pool(
     specs: Iterable[TrialSpec], out_dir: Path, record: bool, workers: int, timeout_s: float, finished: Callable
 ) -> None:
     """Run trials in ``workers`` processes that die with this one; a worker that dies or runs a trial past
-    ``timeout_s`` costs that trial only (pebble replaces the worker). Ctrl-C stops the pool and goes on."""
+    ``timeout_s`` costs that trial only (pebble replaces the worker). Ctrl-C stops the workers and goes on.
+
+    Each worker is its own one-process pool, fed by ``SceneDispatch``."""
     from pebble import ProcessPool
 
-    pool = ProcessPool(
-        max_workers=workers,
-        initializer=worker_init,
-        initargs=(os.getpid(),),
-        context=multiprocessing.get_context("spawn"),
-    )
+    specs = list(specs)
+    lanes = [
+        ProcessPool(
+            max_workers=1,
+            initializer=worker_init,
+            initargs=(os.getpid(),),
+            context=multiprocessing.get_context("spawn"),
+        )
+        for _ in range(max(1, min(workers, len(specs))))
+    ]
+    dispatch = SceneDispatch(specs, len(lanes))
+    running: dict[cf.Future, tuple[int, TrialSpec]] = {}
+    in_lane = [0] * len(lanes)
+
+    def refill(lane: int) -> None:
+        while in_lane[lane] < AHEAD and (spec := dispatch.next(lane)) is not None:
+            args = (spec.canonical_json(), str(out_dir), record)
+            running[lanes[lane].schedule(worker_run, args=args, timeout=timeout_s)] = (lane, spec)
+            in_lane[lane] += 1
+
     try:
-        futures = {
-            pool.schedule(worker_run, args=(s.canonical_json(), str(out_dir), record), timeout=timeout_s): s
-            for s in specs
-        }
-        for future in cf.as_completed(futures):
-            finished(_pool_result(futures[future], future, timeout_s))
+        for lane in range(len(lanes)):
+            refill(lane)
+        while running:
+            done, _ = cf.wait(list(running), return_when=cf.FIRST_COMPLETED)
+            for future in done:
+                lane, spec = running.pop(future)
+                in_lane[lane] -= 1
+                finished(_pool_result(spec, future, timeout_s))
+                refill(lane)
     finally:
-        pool.stop()
-        pool.join()
+        for pool in lanes:
+            pool.stop()
+        for pool in lanes:
+            pool.join()
 
 
 def finished_and_stale(

@@ -135,6 +135,9 @@ def build_model(mj, g: Gripper, camera: CameraRig, cfg: MujocoConfig, arm: Arm |
     table.solref = [2 * cfg.timestep, 1.0]  # a hard table: a hand pressed into it stops, as on the real one
     table.contype, table.conaffinity = _WORLD_GROUP, _WORLD_GROUP | _GRIPPER_GROUP
     world.add_light(pos=[0.5, 0, 2.0], dir=[0, 0, -1], castshadow=False)
+    # No light casts a shadow, and depth and segmentation never show one: no shadow map (a 4096² one is most of
+    # what creating a renderer costs, once per object).
+    spec.visual.quality.shadowsize = 0
     # MuJoCo's cameras use the OpenGL convention: x right, y up, looking along -z.
     world.add_camera(name="observer", pos=camera.eye_world, quat=quat_wxyz(camera.R_gl_world), fovy=camera.fovy_deg)
     if asset is not None:

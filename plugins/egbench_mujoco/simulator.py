@@ -37,6 +37,12 @@ class MujocoConfig(BaseModel):
     )
 
 
+def _max_geom(model) -> int:
+    """Room in the renderer's scene for every geom the model has, with margin: MuJoCo's default of 10000 costs a
+    large allocation each time a renderer is made (once per object) for scenes of a few dozen geoms."""
+    return max(1000, 4 * model.ngeom)
+
+
 def _mujoco_warning(message: str) -> None:
     engine_message("mujoco", message)
 
@@ -80,6 +86,9 @@ class MujocoScene(SceneKit):
             self._root_qpos = m.jnt_qposadr[m.body_jntadr[m.body(g.root_link).id]]
             self._root_dof = m.jnt_dofadr[m.body_jntadr[m.body(g.root_link).id]]
             self._mocap = m.body_mocapid[m.body("wrist_target").id]
+            # views into this MjData, written once per physics step while the wrist moves
+            self._mocap_pos = self.data.mocap_pos[self._mocap]
+            self._mocap_quat = self.data.mocap_quat[self._mocap]
         else:
             self._arm_qpos = np.array([m.jnt_qposadr[m.joint(j).id] for j in self.arm.joints])
             self._arm_dof = np.array([m.jnt_dofadr[m.joint(j).id] for j in self.arm.joints])
@@ -131,8 +140,8 @@ class MujocoScene(SceneKit):
         self.data.ctrl[self._drive_act] = joint_targets
 
     def _engine_move_wrist(self, T_wrist_world: np.ndarray, teleport: bool) -> None:
-        self.data.mocap_pos[self._mocap] = T_wrist_world[:3, 3]
-        self._mj.mju_mat2Quat(self.data.mocap_quat[self._mocap], T_wrist_world[:3, :3].ravel())
+        self._mocap_pos[:] = T_wrist_world[:3, 3]
+        self._mj.mju_mat2Quat(self._mocap_quat, T_wrist_world[:3, :3].ravel())
 
     def _engine_step(self, n: int) -> None:
         self._mj.mj_step(self.model, self.data, nstep=n)
@@ -163,7 +172,9 @@ class MujocoScene(SceneKit):
             self._render_option = self._mj.MjvOption()
             self._render_option.geomgroup[HIDDEN_GROUP] = 0
             try:
-                self._renderer = self._mj.Renderer(self.model, height=self.camera.height, width=self.camera.width)
+                self._renderer = self._mj.Renderer(
+                    self.model, height=self.camera.height, width=self.camera.width, max_geom=_max_geom(self.model)
+                )
             except Exception as exc:
                 raise SimulatorUnavailableError(f"mujoco: cannot render off-screen ({exc}); {RENDER_FIX}") from exc
         return self._renderer

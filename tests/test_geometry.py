@@ -1,0 +1,42 @@
+"""Rigid-transform helpers: the fast rotation path gives exactly what scipy's public API gives."""
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from egbench.geometry import interpolate_poses, make_transform, quat_wxyz
+
+
+def _pairs(rng):
+    """Random pose pairs, and the awkward ones: the same rotation, a tiny step, a half turn, off-orthogonal."""
+    R = Rotation.random(40, random_state=rng).as_matrix()
+    pairs = [(R[i], R[i + 1]) for i in range(0, 40, 2)]
+    pairs.append((R[0], R[0]))
+    pairs.append((R[1], R[1] @ Rotation.from_rotvec([1e-5, -2e-5, 0.0]).as_matrix()))
+    pairs.append((R[2], R[2] @ Rotation.from_rotvec([np.pi, 0.0, 0.0]).as_matrix()))
+    pairs.append((R[3] * (1 + 1e-9), R[4]))  # past scipy's orthogonality tolerance: projected first
+    return [(make_transform(a, rng.normal(size=3)), make_transform(b, rng.normal(size=3))) for a, b in pairs]
+
+
+def test_interpolated_poses_are_scipy_slerp_bit_for_bit(rng):
+    for T0, T1 in _pairs(rng):
+        for n in (1, 5, 18):
+            s = np.arange(1, n + 1) / n
+            got = interpolate_poses(T0, T1, s)
+            want = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T0[:3, :3], T1[:3, :3]])))(s).as_matrix()
+            np.testing.assert_array_equal(got[:, :3, :3], want)
+            np.testing.assert_array_equal(got[:, :3, 3], (1 - s)[:, None] * T0[:3, 3] + s[:, None] * T1[:3, 3])
+        # the same pose again (a wrist slerping on from where it was last sent) gives the same numbers
+        np.testing.assert_array_equal(interpolate_poses(T0, T1, s), interpolate_poses(T0, T1, s))
+
+
+def test_quaternions_are_scipy_as_quat_bit_for_bit(rng):
+    for T0, _ in _pairs(rng):
+        x, y, z, w = Rotation.from_matrix(T0[:3, :3]).as_quat()
+        np.testing.assert_array_equal(quat_wxyz(T0[:3, :3]), [w, x, y, z])
+
+
+def test_fractions_outside_the_segment_are_refused_as_scipy_refuses_them():
+    import pytest
+
+    with pytest.raises(ValueError, match="Interpolation times"):
+        interpolate_poses(np.eye(4), np.eye(4), np.array([0.5, 1.5]))
