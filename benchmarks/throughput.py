@@ -81,6 +81,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--batched-ik", action="store_true", help="this checkout's analytic IK with batched: true (the baseline as is)"
     )
+    parser.add_argument(
+        "--baseline-batched-ik", action="store_true", help="the baseline's analytic IK with batched: true as well"
+    )
     args = parser.parse_args(argv)
 
     suite = {
@@ -99,6 +102,8 @@ def main(argv: list[str] | None = None) -> int:
     }
     if args.batched_ik:
         print("after: the analytic IK with batched: true")
+    if args.baseline_batched_ik:
+        print("before: the analytic IK with batched: true")
     checkouts = {"after": ROOT} if args.baseline is None else {"before": args.baseline.resolve(), "after": ROOT}
     results: dict[tuple[str, str, int], dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -107,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
             paths[name] = Path(tmp) / f"{name}.yaml"
             ik = (
                 {"name": "analytic", "options": {"batched": True}}
-                if args.batched_ik and name == "after"
+                if (args.batched_ik and name == "after") or (args.baseline_batched_ik and name == "before")
                 else "analytic"
             )
             paths[name].write_text(yaml.safe_dump({**suite, "ik_solvers": [ik]}, sort_keys=False))
