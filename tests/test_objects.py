@@ -47,3 +47,21 @@ def test_ycb_loads_from_the_shared_assets(registry, shared_assets):
     assert len(names) == 20 and "025_mug" in names
     mug = objects.load("025_mug")
     np.testing.assert_allclose(mug.extents, [0.117, 0.093, 0.081], atol=0.002)
+
+
+def test_rest_poses_come_back_from_the_disk_cache_exactly_as_computed(registry, tmp_path, monkeypatch):
+    import dataclasses
+
+    monkeypatch.setenv("EGBENCH_CACHE", str(tmp_path / "cache"))
+    objects = open_object_set(registry, "primitives", {"count": 2}, 0)
+    asset = objects.load(objects.list_objects()[0])
+    computed = asset._compute_rest_poses()
+    first = asset.stable_rest_poses  # computed and stored
+    assert list((tmp_path / "cache" / "rest_poses").glob("*.npz"))
+    again = dataclasses.replace(asset).stable_rest_poses  # a new asset of the same hull: read back
+    for got in (first, again):
+        np.testing.assert_array_equal(got[0], computed[0])
+        np.testing.assert_array_equal(got[1], computed[1])
+        assert got[0].flags.c_contiguous == computed[0].flags.c_contiguous
+    other = objects.load(objects.list_objects()[1]).stable_rest_poses  # another hull: its own file
+    assert len(list((tmp_path / "cache" / "rest_poses").glob("*.npz"))) == 2 and other[0].shape[1:] == (3, 3)

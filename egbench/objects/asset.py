@@ -27,6 +27,47 @@ def collision_hull(vertices: np.ndarray, max_vertices: int = MAX_HULL_VERTICES) 
     return hull
 
 
+REST_POSES_VERSION = 1  # bump when the rest-pose analysis changes: old cache files are then ignored
+
+
+def _rest_poses_path(hull_vertices: np.ndarray):
+    """Where the rest poses of a hull are cached: by the hull's exact vertices and what computes them (trimesh's
+    and scipy's versions, the support margin), next to the workspace cache (``EGBENCH_CACHE``)."""
+    import hashlib
+
+    import scipy
+    import trimesh
+
+    from egbench.hands.workspace import cache_dir
+
+    digest = hashlib.sha256(np.ascontiguousarray(hull_vertices, dtype=float).tobytes()).hexdigest()[:24]
+    tag = f"trimesh{trimesh.__version__}-scipy{scipy.__version__}-margin{SUPPORT_MARGIN}-v{REST_POSES_VERSION}"
+    return cache_dir().parent / "rest_poses" / f"{digest}-{tag}.npz"
+
+
+def _load_rest_poses(hull_vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    try:
+        with np.load(_rest_poses_path(hull_vertices)) as data:
+            return data["rotations"], data["probabilities"]
+    except (OSError, KeyError, ValueError):  # not cached yet, or unreadable: computed again
+        return None
+
+
+def _store_rest_poses(hull_vertices: np.ndarray, rest: tuple[np.ndarray, np.ndarray]) -> None:
+    """Written whole or not at all (a temporary file renamed), so concurrent workers never read half a file."""
+    import os
+    import tempfile
+
+    path = _rest_poses_path(hull_vertices)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npz", delete=False) as tmp:
+            np.savez(tmp, rotations=rest[0], probabilities=rest[1])
+        os.replace(tmp.name, path)
+    except OSError:  # a read-only cache: computed each time
+        pass
+
+
 _PROTOCOL_MASS: dict[int, tuple[ObjectAsset, ObjectAsset]] = {}  # one re-massed copy per asset: backends key on it
 
 
@@ -81,7 +122,16 @@ class ObjectAsset:
         probable first (trimesh's quasi-static analysis of a drop from a random orientation). Poses whose centre
         of mass lies within ``SUPPORT_MARGIN`` of the support polygon's edge are left out (for a rounded object,
         those nearest that margin are kept): on those, engines' different contact models tip the object one way
-        or the other, and the same seed would not give the same rest pose."""
+        or the other, and the same seed would not give the same rest pose. Cached on disk by the hull's vertices
+        (``EGBENCH_CACHE``): every worker of every run needs them for each object it meets."""
+        cached = _load_rest_poses(self.hull_vertices)
+        if cached is not None:
+            return cached
+        rest = self._compute_rest_poses()
+        _store_rest_poses(self.hull_vertices, rest)
+        return rest
+
+    def _compute_rest_poses(self) -> tuple[np.ndarray, np.ndarray]:
         import trimesh
         from scipy.spatial import ConvexHull
 
