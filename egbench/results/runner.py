@@ -221,7 +221,8 @@ def run_in_pool(
         for lane in range(len(lanes)):
             refill(lane)
         while running:
-            done, _ = cf.wait(list(running), return_when=cf.FIRST_COMPLETED)
+            # woken up each second: a signal that reached another thread is handled here without waiting for a trial
+            done, _ = cf.wait(list(running), timeout=1.0, return_when=cf.FIRST_COMPLETED)
             for future in done:
                 lane, spec = running.pop(future)
                 in_lane[lane] -= 1
