@@ -34,9 +34,9 @@ from egbench.results.runner import run_suite
 from egbench.results.store import ResultStore
 suite, out, workers, executor = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 kwargs = {} if executor == "local" else {"executor": executor}
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 summary = run_suite(load_suite(suite), out, workers=workers, record=False, **kwargs)
-wall = time.perf_counter() - t0
+wall, cpu = time.perf_counter() - t0, time.process_time() - c0
 store = ResultStore(out, create=False)
 rows = list(store.rows())
 store.close()
@@ -46,7 +46,7 @@ phases = {}
 for r in rows:
     for k, v in json.loads(r["payload_json"]).get("timings_s", {}).items():
         phases[k] = phases.get(k, 0.0) + v
-print(json.dumps({"wall": wall, "ran": summary.ran, "ok": summary.succeeded, "errors": summary.errors,
+print(json.dumps({"wall": wall, "cpu": cpu, "ran": summary.ran, "ok": summary.succeeded, "errors": summary.errors,
                   "outcomes": outcomes, "phases": phases}))
 """
 
@@ -133,9 +133,16 @@ def main(argv: list[str] | None = None) -> int:
                     rate = r["ran"] / r["wall"]
                     total = sum(r["phases"].values()) or 1.0
                     shares = ", ".join(f"{k} {v / total:.0%}" for k, v in r["phases"].items())
+                    # one local worker runs the trials in the timed process: its CPU time per trial is the figure
+                    # a loaded machine distorts least
+                    cpu = (
+                        f"; {r['cpu'] / max(1, r['ran']):.2f} CPU s/trial"
+                        if workers == 1 and executor == "local"
+                        else ""
+                    )
                     print(
                         f"{name:<8} {executor:<8} {workers:>7} {r['ran']:>6} {r['ok']:>4} {r['wall']:>8.1f} "
-                        f"{rate:>9.2f}  {load()}  [{shares}; {total / max(1, r['ran']):.2f} s/trial in phases]"
+                        f"{rate:>9.2f}  {load()}  [{shares}; {total / max(1, r['ran']):.2f} s/trial in phases{cpu}]"
                         + (f"  ERRORS {r['errors']}" if r["errors"] else "")
                     )
     print()
