@@ -235,6 +235,48 @@ def compare(
 
 
 @app.command()
+def report(
+    run_dir: Annotated[Path, typer.Argument(help="output directory of a run (holds results.sqlite)")],
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="report folder (default: DIR/report)")] = None,
+    training: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="[LABEL=]PATH of a PSSN training log (progress.csv, or a folder with one, e.g. a checkpoints "
+            "folder): plots its accuracy per epoch; repeatable"
+        ),
+    ] = None,
+    notes_file: Annotated[
+        Path | None, typer.Option("--notes", help="a Markdown file put at the top of the index")
+    ] = None,
+    recordings: Annotated[int, typer.Option(min=0, help="successful and failed recordings linked per cell")] = 2,
+    all_: Annotated[
+        bool, typer.Option("--all", help="also trials of configurations the suite last run into DIR did not have")
+    ] = False,
+) -> None:
+    """Tables like the paper's Table III (Markdown + CSV, the paper's numbers beside), PNG plots and an index of
+    recordings: REPORT/index.md."""
+    from egbench.errors import ConfigError
+    from egbench.results.paper import build_report, parse_training
+
+    if notes_file is not None and not notes_file.is_file():
+        raise ConfigError(f"--notes {notes_file}: no such file")
+    report_dir = out if out is not None else run_dir / "report"
+    built = build_report(
+        run_dir,
+        report_dir,
+        training=[parse_training(t) for t in training or []],
+        notes_file=notes_file,
+        all_=all_,
+        per_cell=recordings,
+    )
+    for path in built.files:
+        typer.echo(f"  {path}")
+    held = sum(c.held is True for c in built.claims)
+    judged = sum(c.held is not None for c in built.claims)
+    typer.echo(f"wrote {built.index} ({len(built.cells)} cells; the paper's claims held {held}/{judged})")
+
+
+@app.command()
 def view(
     out: Annotated[Path, typer.Argument(help="output directory of a run")],
     trial: Annotated[str | None, typer.Option(help="one trial: its id or an id prefix")] = None,

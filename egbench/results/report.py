@@ -14,6 +14,7 @@ from collections.abc import Iterable
 from typing import Any
 
 GROUP_BY = ("simulator", "gripper", "arm", "generator", "ik_solver")
+FORCE_CLOSURE_GQS = 0.75  # the paper: executed contact sets with GQS above it are expected in force closure
 META_CONFIGURATIONS = "configurations"  # store meta: the configuration hashes of the suite last run
 # store meta: "field:name" -> fingerprint of each plugin the suite last run used (egbench.results.fingerprint);
 # meta "plugins" lists every plugin installed then, and each row's payload names the plugin code that made it.
@@ -76,10 +77,18 @@ class GroupSummary:
     errors: dict[str, int] = dataclasses.field(default_factory=dict)
     config: str = ""
     configuration: dict[str, Any] = dataclasses.field(default_factory=dict)
+    executed: int = 0  # trials whose contact set was executed (reachable): the ones with a GQS
+    force_closure: int = 0  # executed sets with GQS ≥ FORCE_CLOSURE_GQS
 
     @property
     def success_rate(self) -> float:
         return self.successes / self.trials if self.trials else 0.0
+
+    @property
+    def protocol(self) -> str:
+        """The protocol preset's name (e.g. efficientgrasp-v2); part of the configuration, so of the grouping."""
+        protocol = self.configuration.get("protocol") or {}
+        return str(protocol.get("name", "-")) if isinstance(protocol, dict) else str(protocol)
 
 
 def _mean(values: list[float]) -> float:
@@ -87,7 +96,12 @@ def _mean(values: list[float]) -> float:
     return sum(values) / len(values) if values else math.nan
 
 
-def summarise(rows: Iterable[dict[str, Any]]) -> list[GroupSummary]:
+def group_rows(
+    rows: Iterable[dict[str, Any]],
+) -> tuple[dict[tuple[str, ...], list[dict[str, Any]]], dict[str, dict[str, Any]]]:
+    """The one grouping of rows every summary uses: key = the ``GROUP_BY`` names + the configuration hash (protocol
+    and plugin options), so trials of two configurations (two protocols, say) never add up. Also each hash's
+    configuration."""
     groups: dict[tuple[str, ...], list[dict[str, Any]]] = collections.defaultdict(list)
     configs: dict[str, dict[str, Any]] = {}
     for row in rows:
@@ -95,16 +109,23 @@ def summarise(rows: Iterable[dict[str, Any]]) -> list[GroupSummary]:
         digest = config_hash(config)
         configs[digest] = config
         groups[(*(row[k] for k in GROUP_BY), digest)].append(row)
+    return dict(sorted(groups.items())), configs
+
+
+def summarise(rows: Iterable[dict[str, Any]]) -> list[GroupSummary]:
+    groups, configs = group_rows(rows)
     out = []
-    for key in sorted(groups):
-        rs = groups[key]
+    for key, rs in groups.items():
         done = [r for r in rs if not is_error(r["failure"])]
+        executed = [r["gqs"] for r in done if r["gqs"] is not None and not math.isnan(r["gqs"])]
         out.append(
             GroupSummary(
                 key=key[:-1],
                 trials=len(done),
                 successes=sum(r["success"] for r in done),
-                mean_gqs=_mean([r["gqs"] for r in done]),
+                mean_gqs=_mean(executed),
+                executed=len(executed),
+                force_closure=sum(g >= FORCE_CLOSURE_GQS for g in executed),
                 mean_ik_error_mm=_mean([r["ik_error_mm"] for r in done]),
                 failures=dict(collections.Counter(r["failure"] for r in done if r["failure"])),
                 errors=dict(collections.Counter(r["failure"] for r in rs if is_error(r["failure"]))),
