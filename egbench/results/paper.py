@@ -30,6 +30,7 @@ from egbench.results.report import (
     success_cell,
     summarise,
 )
+from egbench.trial.types import RERUN_FAILURES
 
 # The paper's Table III, simulation rows (PyBullet, the UR5, the SAC IK, 16 YCB objects × 5 poses = 80 trials per
 # gripper): (success rate %, mean GQS of executed sets); None where the paper shows "Failed (0)" and "--".
@@ -132,10 +133,50 @@ def _order(value: str, order: tuple[str, ...]) -> tuple[int, str]:
     return (order.index(value) if value in order else len(order), value)
 
 
+ALL_BACKENDS = "all backends"
+
+
+def pooled_cells(all_cells: list[Cell]) -> list[Cell]:
+    """Per protocol, IK solver, gripper and method, the cells of every backend added up (simulator
+    ``ALL_BACKENDS``); none when the run has one backend. The same trial seeds meet each backend, so this is the
+    same objects and poses counted once per backend."""
+    if len({c.simulator for c in all_cells}) < 2:
+        return []
+    groups: dict[tuple[str, ...], list[Cell]] = collections.defaultdict(list)
+    for c in all_cells:
+        groups[(c.protocol, c.ik_solver, c.gripper, c.arm, c.label)].append(c)
+    out = []
+    for (protocol, ik, gripper, arm, label), members in sorted(groups.items()):
+        summaries = [c.summary for c in members]
+        rows = [r for c in members for r in c.rows]
+        gqs = [g for c in members for g in c.gqs_values()]
+        ik_errors = [e for c in members for e in c.ik_errors()]
+        failures: collections.Counter[str] = collections.Counter()
+        errors: collections.Counter[str] = collections.Counter()
+        for s in summaries:
+            failures.update(s.failures)
+            errors.update(s.errors)
+        summary = GroupSummary(
+            key=(ALL_BACKENDS, gripper, arm, members[0].generator, ik),
+            trials=sum(s.trials for s in summaries),
+            successes=sum(s.successes for s in summaries),
+            mean_gqs=sum(gqs) / len(gqs) if gqs else math.nan,
+            mean_ik_error_mm=sum(ik_errors) / len(ik_errors) if ik_errors else math.nan,
+            failures=dict(failures),
+            errors=dict(errors),
+            config="+".join(sorted(s.config for s in summaries)),
+            configuration={"protocol": {"name": protocol}},
+            executed=sum(s.executed for s in summaries),
+            force_closure=sum(s.force_closure for s in summaries),
+        )
+        out.append(Cell(summary, rows, label))
+    return out
+
+
 def table_keys(all_cells: list[Cell]) -> list[tuple[str, str, str]]:
-    """(protocol, simulator, IK solver) of each Table III, the paper's engine first."""
+    """(protocol, simulator, IK solver) of each Table III, the paper's engine first, all backends pooled last."""
     keys = {(c.protocol, c.simulator, c.ik_solver) for c in all_cells}
-    sims = ("pybullet", "mujoco", "sapien")
+    sims = ("pybullet", "mujoco", "sapien", ALL_BACKENDS)
     iks = ("sac", "analytic")
     return sorted(keys, key=lambda k: (k[0], _order(k[1], sims), _order(k[2], iks)))
 
@@ -170,7 +211,7 @@ def table3_markdown(all_cells: list[Cell], key: tuple[str, str, str]) -> str:
     executed sets with GQS ≥ 0.75, and the paper's two numbers."""
     protocol, simulator, ik = key
     chosen = [c for c in all_cells if (c.protocol, c.simulator, c.ik_solver) == key]
-    with_config = bool(mixed([c.summary for c in chosen]))
+    with_config = simulator != ALL_BACKENDS and bool(mixed([c.summary for c in chosen]))
     header = [
         "gripper",
         "arm",
@@ -182,8 +223,11 @@ def table3_markdown(all_cells: list[Cell], key: tuple[str, str, str]) -> str:
         "paper success %",
         "paper mean GQS",
     ]
+    title = f"### {simulator} · IK {ik} · protocol {protocol}"
+    if simulator == ALL_BACKENDS:
+        title += " (the backends' cells added up: the same objects and poses once per backend)"
     lines = [
-        f"### {simulator} · IK {ik} · protocol {protocol}",
+        title,
         "",
         "| " + " | ".join(header) + " |",
         "|" + "---|" * len(header),
@@ -349,7 +393,8 @@ def claims(all_cells: list[Cell]) -> list[Claim]:
                 out.append(Claim(claim, where, None, "not run"))
                 continue
             overlap = _overlap(binomial_ci(e_k, e_n), binomial_ci(u_k, u_n))
-            evidence = f"{e_k}/{e_n} vs {u_k}/{u_n}" + ("" if overlap else ", intervals apart")
+            tie = e_k * u_n == u_k * e_n
+            evidence = f"{e_k}/{e_n} vs {u_k}/{u_n}" + (", a tie" if tie else "" if overlap else ", intervals apart")
             out.append(Claim(claim, where, e_k / e_n >= u_k / u_n, evidence))
         ruth = [
             c
@@ -455,10 +500,11 @@ def build_report(
     except OSError as exc:
         raise StoreError(f"{out}: cannot create the report folder ({exc.strerror})") from exc
     all_cells = cells(rows)
+    tables = all_cells + pooled_cells(all_cells)  # the tables and claims also pool the backends
     files = []
 
     table_csv = out / "table3.csv"
-    write_csv(table_csv, CSV_COLUMNS, csv_rows(all_cells))
+    write_csv(table_csv, CSV_COLUMNS, csv_rows(tables))
     failures_csv = out / "failures.csv"
     write_csv(
         failures_csv,
@@ -468,12 +514,13 @@ def build_report(
     files += [table_csv, failures_csv]
     pngs = plots.write_plots(all_cells, out, progress)
     files += pngs
-    checked = claims(all_cells)
+    checked = claims(tables)
 
     suites = sorted({r["suite"] for r in rows})
     objects = sorted({(r["object_set"], r["object_name"]) for r in rows})
     poses = sorted({r["trial_index"] for r in rows})
     errors = sum(1 for r in rows if is_error(r["failure"]))
+    budget = sum(1 for r in rows if r["failure"] in RERUN_FAILURES)
     lines = ["# egbench report: Table III of EfficientGrasp (Li et al., RA-L 2023), reproduced", ""]
     if intro:
         lines += [intro.rstrip(), ""]
@@ -490,6 +537,14 @@ def build_report(
         f"- the paper's numbers (Table III) are from its setup ({PAPER_SETUP}); they stand beside every table "
         "for reference, but only the PyBullet · sac table is the paper's configuration",
         *[f"- note: {line}" for line in notes([c.summary for c in all_cells], hidden)],
+        *(
+            [
+                f"- note: {budget} trials ran past a wall-clock budget ({', '.join(RERUN_FAILURES)}); they count as "
+                "failures here, and the next `egbench run` of the suite runs them again"
+            ]
+            if budget
+            else []
+        ),
         "",
         "## The paper's claims, checked",
         "",
@@ -504,8 +559,8 @@ def build_report(
         "[failures.csv](failures.csv) (outcome counts per cell).",
         "",
     ]
-    for key in table_keys(all_cells):
-        lines += [table3_markdown(all_cells, key), ""]
+    for key in table_keys(tables):
+        lines += [table3_markdown(tables, key), ""]
     lines += ["## Plots", ""]
     lines += [f"![{p.stem}]({p.name})" for p in pngs]
     if not progress:
