@@ -1,7 +1,7 @@
 # The quick variant of paper_table3.yaml: every cell of the full suite (3 backends × 3 grippers on the UR5 ×
-# 3 generators × 2 IK solvers = 54) on 4 of its 16 YCB objects (a can, a box, the mug, the foam brick) × 1 pose:
-# 216 trials. Measured on the loaded 2-core machine and scaled to idle cores in docs/reproduction/index.md
-# (about 10 minutes on 2 idle cores; well under 20). The report in docs/reproduction/ comes from exactly:
+# 3 generators × 2 IK solvers = 54) on 2 of its 16 YCB objects (the tomato soup can and the potted meat can) × 1
+# pose: 108 trials. From a timed run's CPU time, about 5 minutes on 2 idle cores (docs/reproduction/index.md);
+# more objects (include) fit in 20 minutes there. The report in docs/reproduction/ comes from exactly:
 #   egbench run suites/paper_table3-quick.yaml --workers 2
 #   egbench report runs/paper_table3-quick --out docs/reproduction --notes docs/reproduction/notes.md \
 #     --training plugins/egbench_efficientgrasp/checkpoints --training plugins/egbench_unigrasp/checkpoints
@@ -17,7 +17,7 @@ ik_solvers: [sac, analytic]
 object_sets:
   - name: ycb
     options: {root: ../../shared/assets/ycb}
-    include: [005_*, 010_*, 025_*, 061_*]
+    include: [005_*, 010_*]
 trials_per_object: 1
 protocol: efficientgrasp-v2
 # Wall-clock budgets well above what a trial needs (RUTH's analytic IK ran past the default 60 s per solve on a
