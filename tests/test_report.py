@@ -20,8 +20,8 @@ def egbench(*args, cwd=REPO):
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    """A real MuJoCo run: 2 grippers × 2 primitives, random contacts + analytic IK, under two protocols (the second
-    run into the same store), with recordings."""
+    """A real run: 2 grippers × 2 primitives, random contacts + analytic IK, in MuJoCo under efficientgrasp-v1, then
+    into the same store in MuJoCo and PyBullet under efficientgrasp-v2, with recordings."""
     tmp = tmp_path_factory.mktemp("report")
     out = tmp / "run"
     fields = dict(
@@ -29,8 +29,8 @@ def run_dir(tmp_path_factory):
         object_sets=[{"name": "primitives", "count": 2}],
         trials_per_object=1,
     )
-    for protocol in ("efficientgrasp-v1", "efficientgrasp-v2"):
-        suite = write_suite(tmp / f"{protocol}.yaml", protocol=protocol, **fields)
+    for protocol, simulators in (("efficientgrasp-v1", ["mujoco"]), ("efficientgrasp-v2", ["mujoco", "pybullet"])):
+        suite = write_suite(tmp / f"{protocol}.yaml", protocol=protocol, simulators=simulators, **fields)
         done = egbench("run", suite, "--out", out, "--workers", "1")
         assert done.returncode == 0, done.stderr
     return out
@@ -45,6 +45,7 @@ def store_rows(run_dir):
 
 
 @pytest.mark.mujoco
+@pytest.mark.pybullet
 def test_tables_match_the_store(run_dir, tmp_path):
     import json
 
@@ -54,14 +55,22 @@ def test_tables_match_the_store(run_dir, tmp_path):
     with (report / "table3.csv").open() as f:
         table = list(csv.DictReader(f))
     rows = store_rows(run_dir)
-    assert len(rows) == 8
+    assert len(rows) == 12
     expected = {}
     for r in rows:
         protocol = json.loads(r["spec_json"])["protocol"]["name"]
         key = (protocol, r["simulator"], r["ik_solver"], r["gripper"], r["arm"], r["generator"])
         expected.setdefault(key, []).append(r)
     got = {(t["protocol"], t["simulator"], t["ik_solver"], t["gripper"], t["arm"], t["generator"]): t for t in table}
+    pooled = {key: t for key, t in got.items() if key[1] == "all backends"}
+    got = {key: t for key, t in got.items() if key[1] != "all backends"}
     assert set(got) == set(expected)  # two protocols: their trials never add up
+    # The pooled table adds up the backends of one protocol: v2 ran two, v1 one (nothing to pool).
+    assert {key[0] for key in pooled} == {"efficientgrasp-v2"} and len(pooled) == 2
+    for key, t in pooled.items():
+        backends = [got[(key[0], sim, *key[2:])] for sim in ("mujoco", "pybullet")]
+        for column in ("trials", "successes", "executed", "force_closure_executed"):
+            assert int(t[column]) == sum(int(b[column]) for b in backends)
     for key, rs in expected.items():
         t = got[key]
         done_rows = [r for r in rs if not (r["failure"] or "").startswith("error:")]
@@ -84,8 +93,13 @@ def test_tables_match_the_store(run_dir, tmp_path):
     for protocol in ("efficientgrasp-v1", "efficientgrasp-v2"):
         assert f"### mujoco · IK analytic · protocol {protocol}" in index
     # The recordings are linked relative to the report folder and resolve to the run's files.
-    links = [line.split("](")[1].split(")")[0] for line in index.splitlines() if line.startswith("- mujoco")]
-    assert links and all((report / link).is_file() for link in links)
+    links = [
+        link.split(")")[0]
+        for line in index.splitlines()
+        if line.startswith(("- mujoco", "- pybullet"))
+        for link in line.split("](")[1:]
+    ]
+    assert len(links) == 12 and all((report / link).is_file() for link in links)
 
     # Without --all only the configurations last run (efficientgrasp-v2) are reported.
     last = tmp_path / "last"
@@ -95,6 +109,7 @@ def test_tables_match_the_store(run_dir, tmp_path):
 
 
 @pytest.mark.mujoco
+@pytest.mark.pybullet
 def test_plots_are_written_and_not_empty(run_dir, tmp_path):
     import matplotlib.image
 
@@ -147,3 +162,13 @@ def test_missing_empty_and_foreign_stores_are_one_line(tmp_path):
         lines = out.stderr.strip().splitlines()
         assert out.returncode == 1 and len(lines) == 1 and text in lines[0], out.stderr
         assert not (directory / "report").exists()
+
+
+def test_matplotlib_is_imported_only_by_the_command():
+    code = (
+        "import sys, egbench, egbench.cli, egbench.results.paper, egbench.results.plots\n"
+        "print(','.join(m for m in ('matplotlib', 'scipy.stats') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == ""

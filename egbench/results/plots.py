@@ -90,7 +90,7 @@ def _grid(plt, rows: int, cols: int, width: float, height: float):
 
 def _save(plt, fig, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
     plt.close(fig)
     return path
 
@@ -213,7 +213,7 @@ def _failures(plt, cells: list[Cell], path: Path) -> Path:
         ax.set_xlabel("trials", fontsize=8)
         ax.set_title(sim, fontsize=9)
         ax.tick_params(labelsize=7)
-    axes[0][-1].legend(fontsize=6, loc="lower right")
+    axes[0][-1].legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.02, 1.0))  # beside, not over bars
     fig.suptitle("outcomes per cell", fontsize=9)
     return _save(plt, fig, path)
 
