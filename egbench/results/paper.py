@@ -138,13 +138,15 @@ ALL_BACKENDS = "all backends"
 
 def pooled_cells(all_cells: list[Cell]) -> list[Cell]:
     """Per protocol, IK solver, gripper and method, the cells of every backend added up (simulator
-    ``ALL_BACKENDS``); none when the run has one backend. The same trial seeds meet each backend, so this is the
+    ``ALL_BACKENDS``); none for a protocol run on one backend. The same trial seeds meet each backend, so this is the
     same objects and poses counted once per backend."""
-    if len({c.simulator for c in all_cells}) < 2:
-        return []
+    simulators: dict[str, set[str]] = collections.defaultdict(set)  # per protocol
+    for c in all_cells:
+        simulators[c.protocol].add(c.simulator)
     groups: dict[tuple[str, ...], list[Cell]] = collections.defaultdict(list)
     for c in all_cells:
-        groups[(c.protocol, c.ik_solver, c.gripper, c.arm, c.label)].append(c)
+        if len(simulators[c.protocol]) > 1:
+            groups[(c.protocol, c.ik_solver, c.gripper, c.arm, c.label)].append(c)
     out = []
     for (protocol, ik, gripper, arm, label), members in sorted(groups.items()):
         summaries = [c.summary for c in members]
