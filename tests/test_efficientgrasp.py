@@ -259,8 +259,14 @@ def test_generator_proposes_n_finger_sets_and_caches_the_gripper_feature(tiny_ru
         assert 1 <= len(sets) <= 5
         assert all(s.points.shape == (gripper.n_fingers, 3) for s in sets)
         assert [s.score for s in sets] == sorted((s.score for s in sets), reverse=True)
-        again = generator.propose(cloud, gripper, np.random.default_rng(1))
+        again = generator.propose(cloud, gripper, np.random.default_rng(0))  # every random choice from the rng
         assert all(np.array_equal(a.points, b.points) for a, b in zip(sets, again, strict=True))
+        # feasible and diverse: members 1 cm apart at least, no two sets with every member within 1 cm
+        P = np.array([s.points for s in sets])
+        apart = np.linalg.norm(P[:, :, None] - P[:, None], axis=-1)[:, ~np.eye(gripper.n_fingers, dtype=bool)]
+        assert (apart >= 0.01 - 1e-9).all()
+        near = np.linalg.norm(P[:, None, :, None] - P[None, :, None], axis=-1).min(-1).max(-1)  # later × earlier
+        assert (near[np.tril_indices(len(P), -1)] >= 0.01 - 1e-9).all()
     assert len(generator._features) == 2
     assert EfficientGraspConfig.model_validate(generator.config.model_dump(mode="json")) == generator.config
 

@@ -32,6 +32,21 @@ class EfficientGraspConfig(BaseModel):
     k2: int | None = Field(None, ge=1, description="pairs kept by stage 2 (default: the model's)")
     k3: int | None = Field(None, ge=1, description="sets kept by stage 3 and later (default: the model's)")
     device: str = Field("cpu", description="torch device")
+    feasible: bool = Field(
+        True,
+        description="keep only sets the hand could span (the random generator's filters: min_separation, the "
+        "workspace span and signature) and add `candidates` random feasible sets for the network to score",
+    )
+    candidates: int = Field(4096, ge=0, description="random N-tuples drawn, filtered and scored by the network")
+    min_separation: float = Field(0.01, ge=0, description="smallest distance between two contacts (m)")
+    signature_tolerance: float = Field(0.01, gt=0, description="the workspace signature filter's tolerance (m)")
+    diversity: float = Field(
+        0.01, ge=0, description="a set whose every member lies this close to a better set's is dropped (m); 0: off"
+    )
+    rank: Literal["network", "blend", "gqs"] = Field(
+        "blend",
+        description="order of the returned sets: the network's score, GQS, or the sum of both as z-scores",
+    )
     complete: Literal["none", "mirror"] = Field(
         "none",
         description="'mirror': add the observed points reflected through the object's estimated vertical axis "
@@ -140,8 +155,6 @@ class EfficientGraspContactGenerator:
             return Proposals()
         cloud = self.input_cloud(cloud)
         proposal = self.scores(cloud, gripper)
-        sets = proposal.sets[-1][0].cpu().numpy()
-        scores = proposal.scores[-1][0].cpu().numpy()
         # the stage-1 scores of every point the network saw, as probabilities, for the trial's recording
         stage1 = PointScores(
             np.asarray(cloud.points, float),
@@ -149,8 +162,73 @@ class EfficientGraspContactGenerator:
             "stage-1 score",
         )
         out = Proposals(point_scores=stage1)
-        for index, score in zip(sets[: self.config.top_k], scores[: self.config.top_k], strict=True):
-            if not np.isfinite(score):
-                continue
+        sets, scores = self.ranked_sets(cloud, gripper, proposal, rng)
+        for index, score in zip(sets, scores, strict=True):
             out.append(ContactSet(points=cloud.points[index], normals=cloud.normals[index], score=float(score)))
         return out
+
+    def ranked_sets(self, cloud: ObjectCloud, gripper: Gripper, proposal, rng: np.random.Generator):
+        """The ``top_k`` index sets (K, N) and their scores: the network's beam and (``feasible``) random feasible
+        sets, each scored by the network's last head, kept when the hand could span them, ranked by ``rank`` and
+        thinned by ``diversity``."""
+        import torch
+
+        from egbench.grasp.candidates import candidate_tuples, gripper_span
+        from egbench.grasp.metrics import cloud_frame, gqs
+        from egbench.hands.workspace import workspace_index
+
+        c = self.config
+        n = gripper.n_fingers
+        points = np.asarray(cloud.points, float)
+        beam = proposal.sets[-1][0].cpu().numpy()
+        beam_scores = proposal.scores[-1][0].cpu().numpy()
+        beam = beam[np.isfinite(beam_scores)]
+        if not c.feasible or n < 2:
+            return beam[: c.top_k], beam_scores[np.isfinite(beam_scores)][: c.top_k]
+        extra = candidate_tuples(points, gripper, rng, c.candidates, c.min_separation, True, c.signature_tolerance)
+        sets = np.concatenate([beam.reshape(-1, n), extra.reshape(-1, n)]).astype(np.int64)
+        if len(sets) == 0:
+            return sets, np.zeros(0)
+        _, first = np.unique(np.sort(sets, axis=1), axis=0, return_index=True)
+        sets = sets[np.sort(first)]
+        p = points[sets]
+        pairwise = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
+        keep = (pairwise[:, ~np.eye(n, dtype=bool)] >= c.min_separation).all(axis=1)
+        keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
+        sets = sets[keep]
+        if len(sets):
+            distance = workspace_index(gripper).signature_distance(points[sets], within=c.signature_tolerance)
+            sets = sets[distance <= c.signature_tolerance]
+        if len(sets) == 0:
+            return sets, np.zeros(0)
+        model, _ = _model(self.model_path, self.config.device)
+        device = self.config.device
+        from egbench_efficientgrasp.data import centre_xy
+
+        xyz = torch.as_tensor(centre_xy(points))[None].to(device)
+        normals = torch.as_tensor(np.asarray(cloud.normals, np.float32))[None].to(device)
+        g = self.gripper_feature(gripper)[None]
+        with torch.no_grad():
+            h, _ = model.features(xyz, normals, g)
+            net = model.score_sets(min(n, 3), h, xyz, normals, g, torch.as_tensor(sets)[None].to(device))
+        net = net[0].cpu().numpy().astype(float)
+        centre, scale = cloud_frame(points)
+        quality = gqs(points[sets], np.asarray(cloud.normals, float)[sets], centre, scale)
+
+        def z(v: np.ndarray) -> np.ndarray:
+            return (v - v.mean()) / (v.std() + 1e-9)
+
+        key = {"network": net, "gqs": quality, "blend": z(net) + z(quality)}[c.rank]
+        order = np.argsort(-key, kind="stable")
+        chosen: list[int] = []
+        for i in order:
+            if c.diversity > 0 and chosen:
+                mine = points[sets[i]]  # (N, 3)
+                others = points[sets[chosen]]  # (C, N, 3)
+                d = np.linalg.norm(mine[None, :, None] - others[:, None], axis=-1).min(-1).max(-1)
+                if (d < c.diversity).any():
+                    continue
+            chosen.append(int(i))
+            if len(chosen) == c.top_k:
+                break
+        return sets[chosen], key[chosen]
