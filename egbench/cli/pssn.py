@@ -46,6 +46,25 @@ def train_pssn(
     ] = None,
     threads: Annotated[int, typer.Option(min=1, help="torch threads")] = 1,
     rrd: Annotated[Path | None, typer.Option(help="also write the curves as rerun scalars to this .rrd")] = None,
+    schedule: Annotated[
+        str,
+        typer.Option(
+            help="sequential (each stage with the earlier ones frozen, the paper's) or joint (stage 1's epochs train "
+            "every stage's loss together, the backbone included; stage 2/3 epochs then fine-tune the heads)"
+        ),
+    ] = "sequential",
+    forcing: Annotated[
+        str,
+        typer.Option(
+            help="stage 2/3 candidate pools: none (as at inference), mixed (a ground-truth set forced in beside as "
+            "many random points) or members (the ground truth forced in alone: leaks, see docs/efficientgrasp.md)"
+        ),
+    ] = "none",
+    init: Annotated[Path | None, typer.Option(help="start from this model.pt's weights")] = None,
+    start: Annotated[str, typer.Option(help="first phase trained: ae, stage1, stage2 or stage3 (with --init)")] = "ae",
+    fraction: Annotated[
+        float, typer.Option(min=0.0, max=1.0, help="train on this share of the training objects (seeded subset)")
+    ] = 1.0,
 ) -> None:
     """Train the gripper autoencoder, then PSSN stages 1, 2 and 3 one after another (earlier ones frozen).
     With --resume the run's own settings are used (the checkpoint's), whatever the other options say."""
@@ -72,6 +91,11 @@ def train_pssn(
         exclude=tuple(exclude or ()),
         ae_grippers=tuple(str(Path(g).resolve()) if Path(g).is_dir() else g for g in ae_gripper or ()),
         k=tuple(k) if k else None,
+        schedule=schedule,
+        fraction=fraction,
+        forcing=forcing,
+        init=str(init.resolve()) if init else None,
+        start=start,
     )
     console = _console()
     progress = Progress(

@@ -28,6 +28,7 @@ class Row:
     top10: dict[int, float]
     chance1: float
     unsupported: bool = False
+    ceiling: dict[int, float] = dataclasses.field(default_factory=dict)  # stage 2/3: candidates held a right set
 
 
 def evaluate(
@@ -70,7 +71,8 @@ def evaluate(
         return rows
     views = Views(samples, model, device)
     names = sorted(features)
-    hits = stage_hits(model, views, features, group_by_fingers(samples), 8)
+    ceilings: dict = {}
+    hits = stage_hits(model, views, features, group_by_fingers(samples), 8, ceilings=ceilings)
     for name in names:
         mine = [i for i, s in enumerate(samples) if s.gripper == name]
         chance = []
@@ -84,6 +86,9 @@ def evaluate(
                 row.views[stage] = len(scored)
                 row.top1[stage] = float(np.mean([a for a, _ in scored]))
                 row.top10[stage] = float(np.mean([b for _, b in scored]))
+            held = [ceilings[i][stage] for i in mine if stage in ceilings.get(i, {})]
+            if held:
+                row.ceiling[stage] = float(np.mean(held))
         rows.append(row)
     return sorted(rows, key=lambda r: r.gripper)
 
@@ -163,17 +168,21 @@ def _cell(row: Row, stage: int, which: str) -> str:
     return f"{100 * values[stage]:.1f}" if stage in values else "–"
 
 
+def _ceiling(row: Row) -> str:
+    return " / ".join(f"{100 * row.ceiling[s]:.1f}" if s in row.ceiling else "–" for s in (2, 3))
+
+
 def to_markdown(rows: list[Row]) -> str:
     lines = [
         "| gripper | views (1/2/3) | stage 1 Top1 | Top10 | stage 2 Top1 | Top10 | stage 3 Top1 | Top10 "
-        "| chance (stage 1 Top1) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| chance (stage 1 Top1) | right set among candidates (stage 2 / 3) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         views = "/".join(str(r.views.get(s, "–")) for s in STAGES)
         cells = " | ".join(f"{_cell(r, s, 'top1')} | {_cell(r, s, 'top10')}" for s in STAGES)
         chance = "–" if np.isnan(r.chance1) else f"{100 * r.chance1:.1f}"
-        lines.append(f"| {r.gripper} | {views} | {cells} | {chance} |")
+        lines.append(f"| {r.gripper} | {views} | {cells} | {chance} | {_ceiling(r)} |")
     return "\n".join(lines)
 
 
@@ -191,10 +200,12 @@ def render(rows: list[Row]):
         "S3 Top1",
         "S3 Top10",
         "chance",
+        "held S2/S3",
     ):
         table.add_column(col, justify="left" if col == "gripper" else "right")
     for r in rows:
         views = "/".join(str(r.views.get(s, "–")) for s in STAGES)
         cells = [c for s in STAGES for c in (_cell(r, s, "top1"), _cell(r, s, "top10"))]
-        table.add_row(r.gripper, views, *cells, "–" if np.isnan(r.chance1) else f"{100 * r.chance1:.1f}")
+        chance = "–" if np.isnan(r.chance1) else f"{100 * r.chance1:.1f}"
+        table.add_row(r.gripper, views, *cells, chance, _ceiling(r))
     return table

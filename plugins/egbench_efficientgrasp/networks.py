@@ -380,8 +380,11 @@ class PSSN(nn.Module):
         self.stage2 = SetHead(config.fused, H, G)
         self.stage3 = SetHead(config.fused, H, G)
 
-    def stage_modules(self, stage: int) -> list[nn.Module]:
-        """The modules a stage trains (sequential schedule): stage 1 the backbone, fusion and point head."""
+    def stage_modules(self, stage: int, joint: bool = False) -> list[nn.Module]:
+        """The modules a stage trains (sequential schedule): stage 1 the backbone, fusion and point head; with
+        ``joint``, stage 1 trains the pair and triple heads too."""
+        if joint and stage == 1:
+            return [self.backbone, self.fuse, self.stage1, self.stage2, self.stage3]
         return {1: [self.backbone, self.fuse, self.stage1], 2: [self.stage2], 3: [self.stage3]}[stage]
 
     def gripper_feature(self, tips: torch.Tensor) -> torch.Tensor:

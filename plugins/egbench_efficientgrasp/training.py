@@ -59,6 +59,11 @@ class TrainConfig:
     exclude: tuple[str, ...] = ()  # grippers left out of the autoencoder and the PSSN
     k: tuple[int, int, int] | None = None  # k₁, k₂, k₃ (default: the network config's)
     ae_grippers: tuple[str, ...] = ()  # more gripper folders (or names) for the autoencoder only, not the PSSN
+    schedule: str = "sequential"  # "joint": stage 1's phase trains every stage together (backbone included)
+    fraction: float = 1.0  # share of the training objects used (a seeded subset, every view of each; data curve)
+    forcing: str = "none"  # stage 2/3 pools: set_batch's FORCING (the original code's teacher forcing: "members")
+    init: str | None = None  # start from this model.pt's weights (autoencoder, backbone, heads)
+    start: str = "ae"  # the first phase trained (e.g. "stage2" with ``init``: only the later heads)
 
     def net(self):
         from egbench_efficientgrasp.networks import NetConfig
@@ -158,22 +163,47 @@ def force_members(pool, members):
     return pool
 
 
-def stage_batch(model, views: Views, cache, indices, stage: int, rng: np.random.Generator):
+def stage_batch(model, views: Views, cache, indices, stage: int, rng: np.random.Generator, forcing: str = "none"):
     """Candidates, their targets and the model's logits for one batch of stage 2 or 3 (features cached)."""
     import torch
 
-    from egbench_efficientgrasp.networks import extend, match_sets, pair_grid
-
-    c = model.config
     xyz, normals, _ = views.batch(indices)
     h = torch.stack([cache["h"][i] for i in indices])
     logits = torch.stack([cache["logits"][i] for i in indices])
     g = torch.stack([cache["g"][views.samples[i].gripper] for i in indices])
     truth, mask = views.truth(indices, stage)
-    chosen = torch.as_tensor([rng.integers(int(m.sum())) for m in mask], device=truth.device)
-    forced = truth[torch.arange(len(indices)), chosen]  # (B, stage) one ground-truth set per view
+    return set_batch(model, xyz, normals, h, logits, g, truth, mask, stage, rng, forcing)
+
+
+FORCING = ("none", "mixed", "members")
+
+
+def set_batch(
+    model, xyz, normals, h, logits, g, truth, mask, stage: int, rng: np.random.Generator, forcing: str = "none"
+):
+    """Stage 2 or 3 candidates from the stage-1 ``logits``' top k₁, their targets and logits, and the candidates'
+    validity mask (None for stage 2).
+
+    ``forcing``: ``none`` trains on the pool as inference builds it (a view whose pool holds no positive adds no
+    loss); ``members`` puts a ground-truth set's points into the pool where stage 1 missed them (teacher forcing),
+    which leaks: those are exactly the pool's points stage 1 scored low, a cue the head learns instead of the
+    geometry, so it ranks positives first only when they are forced in (measured: docs/efficientgrasp.md);
+    ``mixed`` forces them in together with as many random points of the cloud, so a low stage-1 score says
+    nothing."""
+    import torch
+
+    from egbench_efficientgrasp.networks import extend, match_sets, pair_grid
+
+    c = model.config
+    chosen = torch.as_tensor([rng.integers(max(1, int(m.sum()))) for m in mask], device=truth.device)
+    forced = truth[torch.arange(len(truth)), chosen]  # (B, stage) one ground-truth set per view
     M = xyz.shape[1]
-    pool = force_members(logits.topk(min(c.k1, M), dim=1).indices, forced)
+    pool = logits.detach().topk(min(c.k1, M), dim=1).indices
+    if forcing == "mixed":
+        distractors = torch.as_tensor(rng.integers(M, size=forced.shape), device=forced.device)
+        pool = force_members(pool, torch.cat([forced, distractors], dim=1))
+    elif forcing == "members":
+        pool = force_members(pool, forced)
     pairs = pool[:, pair_grid(pool.shape[1], xyz.device)]
     if stage == 2:
         candidates, valid = pairs, None
@@ -183,21 +213,39 @@ def stage_batch(model, views: Views, cache, indices, stage: int, rng: np.random.
             s2 = model.score_sets(2, h, xyz, normals, g, pairs)
         keep = s2.topk(min(c.k2, s2.shape[1]), dim=1).indices
         kept = pairs.gather(1, keep.unsqueeze(-1).expand(-1, -1, 2))
-        forced_pair = forced[:, :2].sort(dim=1).values
-        has = (kept.sort(dim=-1).values == forced_pair[:, None, :]).all(-1).any(-1)
-        kept[~has, -1] = forced_pair[~has]
+        if forcing != "none":
+            forced_pair = forced[:, :2].sort(dim=1).values
+            has = (kept.sort(dim=-1).values == forced_pair[:, None, :]).all(-1).any(-1)
+            slot = -2 if forcing == "mixed" else -1
+            kept[~has, -1] = forced_pair[~has]
+            if forcing == "mixed":  # and a random pair of pool points beside it
+                index = torch.as_tensor(rng.integers(pool.shape[1], size=(len(pool), 2)), device=pool.device)
+                kept[~has, slot] = pool.gather(1, index)[~has]
         candidates, valid = extend(kept, pool, M)
         out = model.score_sets(3, h, xyz, normals, g, candidates)
-    target = match_sets(xyz, candidates, truth, mask).float()
+    target = (match_sets(xyz, candidates, truth, mask) & mask.any(-1, keepdim=True)).float()
     return out, target, valid
 
 
 # --- evaluation ----------------------------------------------------------------------------------------------------
 
 
-def stage_step(model, views: Views, features: dict, cache, chunk: list[int], stage: int, rng, optimiser, rotation_rng):
-    """One optimiser step of a PSSN stage on the views ``chunk`` (stage 1: rotated by ``rotation_rng`` when given);
-    returns the ListNet loss. The training loop and the Table I benchmark take the same step."""
+def stage_step(
+    model,
+    views: Views,
+    features: dict,
+    cache,
+    chunk: list[int],
+    stage: int,
+    rng,
+    optimiser,
+    rotation_rng,
+    joint: bool = False,
+    forcing: str = "none",
+):
+    """One optimiser step of a PSSN stage on the views ``chunk`` (stage 1: rotated by ``rotation_rng`` when given;
+    ``joint``: stage 1 with the stage 2 and 3 losses added); returns the ListNet loss. The training loop and the
+    Table I benchmark take the same step."""
     import torch
 
     from egbench_efficientgrasp.networks import listnet_loss
@@ -205,11 +253,21 @@ def stage_step(model, views: Views, features: dict, cache, chunk: list[int], sta
     if stage == 1:
         xyz, normals, plan = views.batch(chunk, rotation_rng)
         g = torch.stack([features[views.samples[i].gripper] for i in chunk])
-        _, logits = model.features(xyz, normals, g, plan)
+        h, logits = model.features(xyz, normals, g, plan)
         truth, mask = views.truth(chunk, 1)
         loss = listnet_loss(logits, point_targets(xyz, truth, mask))
+        if joint:  # every stage's loss on the same forward pass, the backbone learning from all of them
+            for later in (2, 3):
+                rows = [b for b, i in enumerate(chunk) if len(views.samples[i].truth) >= later]
+                if not rows:
+                    continue
+                truth, mask = views.truth([chunk[b] for b in rows], later)
+                out, target, valid = set_batch(
+                    model, xyz[rows], normals[rows], h[rows], logits[rows], g[rows], truth, mask, later, rng, forcing
+                )
+                loss = loss + listnet_loss(out, target, valid)
     else:
-        logits, target, valid = stage_batch(model, views, cache, chunk, stage, rng)
+        logits, target, valid = stage_batch(model, views, cache, chunk, stage, rng, forcing)
         loss = listnet_loss(logits, target, valid)
     optimiser.zero_grad()
     loss.backward()
@@ -217,12 +275,22 @@ def stage_step(model, views: Views, features: dict, cache, chunk: list[int], sta
     return loss.detach().item()
 
 
-def stage_hits(model, views: Views, features: dict, indices_by_n: dict[int, list[int]], batch_size: int, upto: int = 3):
+def stage_hits(
+    model,
+    views: Views,
+    features: dict,
+    indices_by_n: dict[int, list[int]],
+    batch_size: int,
+    upto: int = 3,
+    ceilings: dict | None = None,
+):
     """Per sample: per stage (1-based, up to ``upto``) (top-1 hit, top-10 hit) of the full pipeline, as at
-    inference (no teacher forcing)."""
+    inference (no teacher forcing). ``ceilings`` (a dict) gets per sample and stage 2/3 whether the stage's
+    candidates (the pairs of stage 1's pool; the kept pairs extended by the pool) held a right set at all: the
+    most that stage can reach, whatever its head."""
     import torch
 
-    from egbench_efficientgrasp.networks import match_sets
+    from egbench_efficientgrasp.networks import extend, match_sets, pair_grid
 
     out: dict[int, dict[int, tuple[bool, bool]]] = {}
     model.eval()
@@ -239,6 +307,16 @@ def stage_hits(model, views: Views, features: dict, indices_by_n: dict[int, list
                     hit = match_sets(xyz, proposal.sets[stage - 1][:, :10], truth, mask)
                     for b, i in enumerate(chunk):
                         out.setdefault(i, {})[stage] = (bool(hit[b, 0]), bool(hit[b].any()))
+                    if ceilings is not None and stage >= 2:
+                        pool = proposal.sets[0][..., 0]
+                        if stage == 2:
+                            candidates, valid = pool[:, pair_grid(pool.shape[1], pool.device)], None
+                        else:
+                            candidates, valid = extend(proposal.sets[1], pool, xyz.shape[1])
+                        held = match_sets(xyz, candidates, truth, mask)
+                        held = held if valid is None else held & valid
+                        for b, i in enumerate(chunk):
+                            ceilings.setdefault(i, {})[stage] = bool(held[b].any())
     return out
 
 
@@ -348,9 +426,21 @@ def train(
             continue  # the autoencoder only widens its gripper space; a hand it cannot take is simply not in it
         workspaces[f"ae:{folder}"] = tuple(t.to(device) for t in inputs)
     left_out = [*config.exclude, *unsupported]
-    train_samples = load_samples(data, ("train",), exclude=left_out)
+    if config.schedule not in ("sequential", "joint"):
+        raise ConfigError(f"schedule {config.schedule!r}: sequential or joint")
+    if not 0 < config.fraction <= 1:
+        raise ConfigError(f"fraction {config.fraction}: in (0, 1]")
+    joint = config.schedule == "joint"
+    if config.forcing not in FORCING:
+        raise ConfigError(f"forcing {config.forcing!r}: one of {', '.join(FORCING)}")
+    if config.start not in PHASES:
+        raise ConfigError(f"start {config.start!r}: one of {', '.join(PHASES)}")
+    train_samples = subset_by_object(load_samples(data, ("train",), exclude=left_out), config.fraction, config.seed)
     test_samples = load_samples(data, ("test",), exclude=left_out)
-    phase_index, epoch, steps, wall_before = 0, 0, 0, 0.0
+    phase_index, epoch, steps, wall_before = PHASES.index(config.start), 0, 0, 0.0
+    if state is None and config.init is not None:
+        initial, _ = load_model(Path(config.init), device)
+        model.load_state_dict(initial.state_dict())
     if state is not None:
         model.load_state_dict(state["model"])
         phase_index, epoch, steps, wall_before = state["phase"], state["epoch"], state["steps"], state["wall_s"]
@@ -385,7 +475,7 @@ def train(
     def make_optimiser(phase: str):
         if phase == "ae":
             return torch.optim.Adam(model.autoencoder.parameters(), lr=config.ae_lr)
-        params = [p for m in model.stage_modules(PHASES.index(phase)) for p in m.parameters()]
+        params = [p for m in model.stage_modules(PHASES.index(phase), joint) for p in m.parameters()]
         return torch.optim.Adam(params, lr=config.lr)
 
     try:
@@ -393,7 +483,7 @@ def train(
             phase = PHASES[phase_index]
             if phase != "ae" and not features:
                 features = gripper_features()
-            if phase in ("stage2", "stage3") and not cache:
+            if phase in ("stage2", "stage3") and not cache and epoch < config.epochs(phase):
                 cache = cache_features()
             if optimiser is None:
                 optimiser = make_optimiser(phase)
@@ -419,13 +509,25 @@ def train(
                         losses.append(loss.detach().item())
                         steps += 1
                 else:
-                    for module in model.stage_modules(stage):
+                    for module in model.stage_modules(stage, joint):
                         module.train()
                     order = rng.permutation(indices)
                     for b in range(0, len(order), config.batch_size):
                         chunk = [int(i) for i in order[b : b + config.batch_size]]
                         rotation_rng = rng if config.rotate else None
-                        loss = stage_step(model, views, features, cache, chunk, stage, rng, optimiser, rotation_rng)
+                        loss = stage_step(
+                            model,
+                            views,
+                            features,
+                            cache,
+                            chunk,
+                            stage,
+                            rng,
+                            optimiser,
+                            rotation_rng,
+                            joint,
+                            config.forcing,
+                        )
                         losses.append(loss)
                         steps += 1
                 epoch += 1
@@ -484,6 +586,23 @@ def train(
         model_path,
     )
     return model_path
+
+
+def object_of(key: str) -> str:
+    """The object of a view key (``gripper/object_set/object/vNNN`` → ``object_set/object``)."""
+    parts = key.split("/")
+    return "/".join(parts[1:-1]) if len(parts) > 2 else key
+
+
+def subset_by_object(samples: list[Sample], fraction: float, seed: int) -> list[Sample]:
+    """The samples of a seeded random ``fraction`` of the objects (every view and gripper of each kept)."""
+    if fraction >= 1:
+        return samples
+    objects = sorted({object_of(s.key) for s in samples})
+    rng = np.random.default_rng([seed, 12])
+    count = max(1, round(fraction * len(objects)))
+    kept = set(rng.permutation(objects)[:count].tolist())
+    return [s for s in samples if object_of(s.key) in kept]
 
 
 def _stage_groups(samples: list[Sample], stage: int) -> dict[int, list[int]]:
