@@ -338,3 +338,66 @@ def test_the_shipped_model_beats_random_contacts_in_gqs(name):
         drawn = candidate_tuples(points, gripper, np.random.default_rng(0), 64, 0.01, True, None)
         uniform.append(gqs(points[drawn], normals[drawn], centre, scale).mean())
     assert np.mean(ours) > np.mean(uniform) + 0.15, (ours, uniform)
+
+
+@pytest.mark.parametrize("forcing", ["none", "mixed", "members"])
+def test_stage_pools_are_forced_only_when_asked(forcing):
+    """``none``: the stage-2 candidates are the pairs of stage 1's top k₁ alone (a view whose pool misses every
+    positive gets no positive target); ``members``/``mixed``: a ground-truth pair is among them (``mixed`` beside
+    random points, so that a low stage-1 score does not single it out)."""
+    from egbench_efficientgrasp.training import set_batch
+
+    torch.manual_seed(0)
+    model = PSSN(NetConfig.named("tiny")).eval()
+    M = 120
+    xyz = torch.rand(1, M, 3) * 0.08
+    normals = torch.nn.functional.normalize(torch.randn(1, M, 3), dim=-1)
+    h = torch.randn(1, M, model.config.fused)
+    logits = torch.arange(M, dtype=torch.float32)[None]  # stage 1 prefers the last points
+    truth, mask = torch.tensor([[[0, 1]]]), torch.tensor([[True]])  # far from stage 1's choice
+    g = torch.randn(1, 256)
+    out, target, _ = set_batch(model, xyz, normals, h, logits, g, truth, mask, 2, np.random.default_rng(0), forcing)
+    assert out.shape == target.shape
+    assert bool(target.any()) == (forcing != "none")
+
+
+def test_subset_by_object_keeps_every_view_of_the_kept_objects():
+    from egbench_efficientgrasp.data import Sample
+    from egbench_efficientgrasp.training import object_of, subset_by_object
+
+    samples = [
+        Sample(f"{g}/prims/obj{o}/v{v:03d}", g, "train", 2, np.zeros((1, 3)), np.zeros((1, 3)), [])
+        for g in ("a", "b")
+        for o in range(8)
+        for v in range(3)
+    ]
+    half = subset_by_object(samples, 0.5, seed=0)
+    objects = {object_of(s.key) for s in half}
+    assert len(objects) == 4 and len(half) == 4 * 2 * 3
+    assert half == subset_by_object(samples, 0.5, seed=0) and subset_by_object(samples, 1.0, 0) == samples
+    assert objects < {object_of(s.key) for s in subset_by_object(samples, 0.75, seed=0)}
+
+
+def test_joint_schedule_trains_every_head_in_stage_one(tiny_run, tmp_path):
+    import csv
+
+    from egbench_efficientgrasp.training import TrainConfig, load_model, train
+
+    root = tiny_run[0]
+    config = TrainConfig(
+        config="tiny",
+        ae_epochs=1,
+        ae_steps_per_epoch=2,
+        ae_rows=32,
+        stage_epochs=(2, 0, 0),
+        schedule="joint",
+        forcing="mixed",  # the untrained pools hold no positive triple: only forcing gives stage 3 a target
+    )
+    model, _ = load_model(train(root, tmp_path, config))
+    torch.manual_seed(0)  # the same initial weights as the run's (its seed)
+    initial = PSSN(config.net())
+    rows = list(csv.DictReader((tmp_path / "progress.csv").read_text().splitlines()))
+    assert [r["phase"] for r in rows] == ["ae", "stage1", "stage1"]
+    for head in ("stage2", "stage3"):
+        before, after = getattr(initial, head).state_dict(), getattr(model, head).state_dict()
+        assert any(not torch.equal(before[k], after[k]) for k in before), head

@@ -59,7 +59,8 @@ def train_pssn(
             help="stage 2/3 candidate pools: none (as at inference), mixed (a ground-truth set forced in beside as "
             "many random points) or members (the ground truth forced in alone: leaks, see docs/efficientgrasp.md)"
         ),
-    ] = "none",
+    ] = "mixed",
+    eval_every: Annotated[int, typer.Option(min=1, help="test-split Top-k every this many epochs")] = 1,
     init: Annotated[Path | None, typer.Option(help="start from this model.pt's weights")] = None,
     start: Annotated[str, typer.Option(help="first phase trained: ae, stage1, stage2 or stage3 (with --init)")] = "ae",
     fraction: Annotated[
@@ -96,6 +97,7 @@ def train_pssn(
         forcing=forcing,
         init=str(init.resolve()) if init else None,
         start=start,
+        eval_every=eval_every,
     )
     console = _console()
     progress = Progress(

@@ -465,7 +465,7 @@ def listnet_loss(logits: torch.Tensor, target: torch.Tensor, valid: torch.Tensor
     total = target.sum(dim=1)
     rows = total > 0
     if not rows.any():
-        return logits.sum() * 0.0
+        return logits.masked_fill(~torch.isfinite(logits), 0.0).sum() * 0.0  # 0, not -inf·0 (masked candidates)
     log_p = torch.log_softmax(logits[rows], dim=1)
     t = target[rows] / total[rows, None]
     return -(t * log_p.masked_fill(t == 0, 0.0)).sum(dim=1).mean()

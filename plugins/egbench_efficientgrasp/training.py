@@ -61,9 +61,10 @@ class TrainConfig:
     ae_grippers: tuple[str, ...] = ()  # more gripper folders (or names) for the autoencoder only, not the PSSN
     schedule: str = "sequential"  # "joint": stage 1's phase trains every stage together (backbone included)
     fraction: float = 1.0  # share of the training objects used (a seeded subset, every view of each; data curve)
-    forcing: str = "none"  # stage 2/3 pools: set_batch's FORCING (the original code's teacher forcing: "members")
+    forcing: str = "mixed"  # stage 2/3 pools: set_batch's FORCING (the original code's teacher forcing: "members")
     init: str | None = None  # start from this model.pt's weights (autoencoder, backbone, heads)
     start: str = "ae"  # the first phase trained (e.g. "stage2" with ``init``: only the later heads)
+    eval_every: int = 1  # the test split's Top-k every this many epochs of a phase (and after its last)
 
     def net(self):
         from egbench_efficientgrasp.networks import NetConfig
@@ -533,7 +534,8 @@ def train(
                 epoch += 1
                 done_here += 1
                 top1 = top10 = None
-                if phase != "ae" and test_samples:
+                evaluate_now = epoch % max(1, config.eval_every) == 0 or epoch == config.epochs(phase)
+                if phase != "ae" and test_samples and evaluate_now:
                     hits = stage_hits(model, test_views, features, _stage_groups(test_samples, stage), 8, stage)
                     scored = [h[stage] for h in hits.values() if stage in h]
                     if scored:
