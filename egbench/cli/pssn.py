@@ -144,6 +144,10 @@ def eval_pssn(
     ),
     markdown: Annotated[bool, typer.Option("--markdown", help="print the table as Markdown")] = False,
     threads: Annotated[int, typer.Option(min=1, help="torch threads")] = 1,
+    k: Annotated[
+        tuple[int, int, int] | None,
+        typer.Option(help="k1 k2 k3 at inference, with --cloud label (default: the model's)"),
+    ] = None,
     modes: Annotated[
         str | None,
         typer.Option(
@@ -165,7 +169,7 @@ def eval_pssn(
     if modes not in (None, "all", "insufficient"):
         raise ConfigError(f"--modes {modes}: all or insufficient")
     if cloud == "label":
-        rows = evaluate(model, data, split, gripper, device, modes)
+        rows = evaluate(model, data, split, gripper, device, modes, tuple(k) if k else None)
     elif cloud == "observed":
         if complete not in ("none", "mirror"):
             raise ConfigError(f"--complete {complete}: none or mirror")

@@ -38,9 +38,11 @@ def evaluate(
     grippers: list[str] | None = None,
     device: str = "cpu",
     modes: str | None = None,
+    k: tuple[int, int, int] | None = None,
 ) -> list[Row]:
     """Table II rows. ``modes`` (a UniGrasp model only): ``insufficient`` gives the network the feature of three
-    operation modes instead of the ones it was trained with (the *I* row without a model of its own)."""
+    operation modes instead of the ones it was trained with (the *I* row without a model of its own). ``k``:
+    k₁, k₂, k₃ at inference (default: the model's)."""
     import torch
 
     from egbench.errors import UnsupportedGripperError
@@ -72,7 +74,7 @@ def evaluate(
     views = Views(samples, model, device)
     names = sorted(features)
     ceilings: dict = {}
-    hits = stage_hits(model, views, features, group_by_fingers(samples), 8, ceilings=ceilings)
+    hits = stage_hits(model, views, features, group_by_fingers(samples), 8, ceilings=ceilings, k=k)
     for name in names:
         mine = [i for i, s in enumerate(samples) if s.gripper == name]
         chance = []

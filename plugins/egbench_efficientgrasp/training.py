@@ -284,11 +284,12 @@ def stage_hits(
     batch_size: int,
     upto: int = 3,
     ceilings: dict | None = None,
+    k: tuple[int, int, int] | None = None,
 ):
     """Per sample: per stage (1-based, up to ``upto``) (top-1 hit, top-10 hit) of the full pipeline, as at
     inference (no teacher forcing). ``ceilings`` (a dict) gets per sample and stage 2/3 whether the stage's
     candidates (the pairs of stage 1's pool; the kept pairs extended by the pool) held a right set at all: the
-    most that stage can reach, whatever its head."""
+    most that stage can reach, whatever its head. ``k``: k₁, k₂, k₃ (default: the model's)."""
     import torch
 
     from egbench_efficientgrasp.networks import extend, match_sets, pair_grid
@@ -302,7 +303,7 @@ def stage_hits(
                 xyz, normals, plan = views.batch(chunk)
                 g = torch.stack([features[views.samples[i].gripper] for i in chunk])
                 last = min(n, 3, upto)
-                proposal = model.propose(xyz, normals, g, last, plan)
+                proposal = model.propose(xyz, normals, g, last, plan, k=k)
                 for stage in range(1, last + 1):
                     truth, mask = views.truth(chunk, stage)
                     hit = match_sets(xyz, proposal.sets[stage - 1][:, :10], truth, mask)
