@@ -250,7 +250,8 @@ def test_generator_proposes_n_finger_sets_and_caches_the_gripper_feature(tiny_ru
     from egbench_efficientgrasp.generator import EfficientGraspConfig, EfficientGraspContactGenerator
 
     _, _, _, model_path = tiny_run
-    generator = EfficientGraspContactGenerator(EfficientGraspConfig(checkpoint=str(model_path), top_k=5))
+    config = EfficientGraspConfig(checkpoint=str(model_path), top_k=5, diversity=0.01, rank="blend")
+    generator = EfficientGraspContactGenerator(config)
     view = _sphere_view(np.random.default_rng(3), 3)
     cloud = ObjectCloud(view["label_points"].astype(float), view["label_normals"].astype(float))
     for name in ("barrett_bh8_280", "parallel_jaw"):

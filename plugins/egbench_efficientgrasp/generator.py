@@ -37,15 +37,18 @@ class EfficientGraspConfig(BaseModel):
         description="keep only sets the hand could span (the random generator's filters: min_separation, the "
         "workspace span and signature) and add `candidates` random feasible sets for the network to score",
     )
-    candidates: int = Field(4096, ge=0, description="random N-tuples drawn, filtered and scored by the network")
+    candidates: int = Field(
+        32768, ge=0, description="random N-tuples drawn, filtered and scored by the network (as many as `random`)"
+    )
     min_separation: float = Field(0.01, ge=0, description="smallest distance between two contacts (m)")
     signature_tolerance: float = Field(0.01, gt=0, description="the workspace signature filter's tolerance (m)")
     diversity: float = Field(
-        0.01, ge=0, description="a set whose every member lies this close to a better set's is dropped (m); 0: off"
+        0.0, ge=0, description="a set whose every member lies this close to a better set's is dropped (m); 0: off"
     )
     rank: Literal["network", "blend", "gqs"] = Field(
-        "blend",
-        description="order of the returned sets: the network's score, GQS, or the sum of both as z-scores",
+        "gqs",
+        description="order of the returned sets: the network's score, GQS, or the sum of both as z-scores "
+        "(blend); gqs by default while the network's own ranking measures worse in trials (docs/efficientgrasp.md)",
     )
     complete: Literal["none", "mirror"] = Field(
         "none",
