@@ -188,20 +188,21 @@ class EfficientGraspContactGenerator:
         beam = beam[np.isfinite(beam_scores)]
         if not c.feasible or n < 2:
             return beam[: c.top_k], beam_scores[np.isfinite(beam_scores)][: c.top_k]
+        beam = beam.reshape(-1, n).astype(np.int64)
+        if len(beam):  # the random candidates pass these filters already
+            p = points[beam]
+            pairwise = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
+            keep = (pairwise[:, ~np.eye(n, dtype=bool)] >= c.min_separation).all(axis=1)
+            keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
+            beam = beam[keep]
+        if len(beam):
+            distance = workspace_index(gripper).signature_distance(points[beam], within=c.signature_tolerance)
+            beam = beam[distance <= c.signature_tolerance]
         extra = candidate_tuples(points, gripper, rng, c.candidates, c.min_separation, True, c.signature_tolerance)
-        sets = np.concatenate([beam.reshape(-1, n), extra.reshape(-1, n)]).astype(np.int64)
-        if len(sets) == 0:
-            return sets, np.zeros(0)
-        _, first = np.unique(np.sort(sets, axis=1), axis=0, return_index=True)
-        sets = sets[np.sort(first)]
-        p = points[sets]
-        pairwise = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
-        keep = (pairwise[:, ~np.eye(n, dtype=bool)] >= c.min_separation).all(axis=1)
-        keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
-        sets = sets[keep]
+        sets = np.concatenate([beam, extra.reshape(-1, n)]).astype(np.int64)
         if len(sets):
-            distance = workspace_index(gripper).signature_distance(points[sets], within=c.signature_tolerance)
-            sets = sets[distance <= c.signature_tolerance]
+            _, first = np.unique(np.sort(sets, axis=1), axis=0, return_index=True)
+            sets = sets[np.sort(first)]
         if len(sets) == 0:
             return sets, np.zeros(0)
         model, _ = _model(self.model_path, self.config.device)
@@ -212,7 +213,7 @@ class EfficientGraspContactGenerator:
         normals = torch.as_tensor(np.asarray(cloud.normals, np.float32))[None].to(device)
         g = self.gripper_feature(gripper)[None]
         with torch.no_grad():
-            h, _ = model.features(xyz, normals, g)
+            h = proposal.features if proposal.features is not None else model.features(xyz, normals, g)[0]
             net = model.score_sets(min(n, 3), h, xyz, normals, g, torch.as_tensor(sets)[None].to(device))
         net = net[0].cpu().numpy().astype(float)
         centre, scale = cloud_frame(points)

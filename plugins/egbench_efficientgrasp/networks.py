@@ -335,6 +335,7 @@ class Proposal:
     point_logits: torch.Tensor  # (B, M) stage-1 logits of every point
     sets: list[torch.Tensor]  # stage s (1-based) → (B, k_s, s) point indices, best first
     scores: list[torch.Tensor]  # (B, k_s) logits of those sets
+    features: torch.Tensor | None = None  # (B, M, D) fused per-point features (to score other sets with)
 
 
 def pair_grid(k: int, device) -> torch.Tensor:
@@ -434,7 +435,7 @@ class PSSN(nn.Module):
         s1, pool = logits.topk(min(k1, M), dim=1)
         sets, scores = [pool.unsqueeze(-1)], [s1]
         if n_fingers < 2:
-            return Proposal(logits, sets, scores)
+            return Proposal(logits, sets, scores, h)
         grid = pair_grid(pool.shape[1], xyz.device)
         pairs = pool[:, grid]  # (B, P, 2)
         s2 = self.score_sets(2, h, xyz, normals, g, pairs)
@@ -449,7 +450,7 @@ class PSSN(nn.Module):
             current = grown.gather(1, keep.unsqueeze(-1).expand(-1, -1, grown.shape[-1]))
             sets.append(current)
             scores.append(s)
-        return Proposal(logits, sets, scores)
+        return Proposal(logits, sets, scores, h)
 
 
 # --- losses and matching -------------------------------------------------------------------------------------------
