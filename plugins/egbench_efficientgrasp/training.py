@@ -11,9 +11,11 @@ Phases, in order (the paper's schedule: each stage trained with the earlier ones
    a valid augmentation: the labels are about the object and the table); ListNet loss over every point, the
    targets being the points within 5 mm of a point of a positive set.
 3. ``stage2``: the pair head on pairs of the k₁ best points (the backbone frozen, its features computed once per
-   view); a ground-truth pair's points are put into the pool when the point head missed them, so every view has
-   a positive to learn from (teacher forcing).
+   view); ``forcing`` (``set_batch``) decides whether a ground-truth set is put into the pool: ``mixed`` (default)
+   beside as many random points, ``members`` alone (leaks: the heads learn to spot the forced points), ``none``.
 4. ``stage3``: the triple head on the k₂ best pairs (stage 2 frozen) extended by each pool point, likewise.
+
+``schedule="joint"`` trains every stage's loss in stage 1's epochs instead (backbone included).
 
 ``progress.csv`` gets one row per epoch (phase, loss, the held-out Top-1/Top-10 of the phase's stage on the test
 split); ``checkpoint.pt`` (after every epoch) holds everything a resume needs and loads with ``weights_only=True``;
@@ -164,7 +166,7 @@ def force_members(pool, members):
     return pool
 
 
-def stage_batch(model, views: Views, cache, indices, stage: int, rng: np.random.Generator, forcing: str = "none"):
+def stage_batch(model, views: Views, cache, indices, stage: int, rng: np.random.Generator, forcing: str = "mixed"):
     """Candidates, their targets and the model's logits for one batch of stage 2 or 3 (features cached)."""
     import torch
 
@@ -180,7 +182,7 @@ FORCING = ("none", "mixed", "members")
 
 
 def set_batch(
-    model, xyz, normals, h, logits, g, truth, mask, stage: int, rng: np.random.Generator, forcing: str = "none"
+    model, xyz, normals, h, logits, g, truth, mask, stage: int, rng: np.random.Generator, forcing: str = "mixed"
 ):
     """Stage 2 or 3 candidates from the stage-1 ``logits``' top k₁, their targets and logits, and the candidates'
     validity mask (None for stage 2).
@@ -242,7 +244,7 @@ def stage_step(
     optimiser,
     rotation_rng,
     joint: bool = False,
-    forcing: str = "none",
+    forcing: str = "mixed",
 ):
     """One optimiser step of a PSSN stage on the views ``chunk`` (stage 1: rotated by ``rotation_rng`` when given;
     ``joint``: stage 1 with the stage 2 and 3 losses added); returns the ListNet loss. The training loop and the
