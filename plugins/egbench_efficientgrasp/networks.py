@@ -335,6 +335,7 @@ class Proposal:
     point_logits: torch.Tensor  # (B, M) stage-1 logits of every point
     sets: list[torch.Tensor]  # stage s (1-based) → (B, k_s, s) point indices, best first
     scores: list[torch.Tensor]  # (B, k_s) logits of those sets
+    features: torch.Tensor | None = None  # (B, M, D) fused per-point features (to score other sets with)
 
 
 def pair_grid(k: int, device) -> torch.Tensor:
@@ -380,8 +381,11 @@ class PSSN(nn.Module):
         self.stage2 = SetHead(config.fused, H, G)
         self.stage3 = SetHead(config.fused, H, G)
 
-    def stage_modules(self, stage: int) -> list[nn.Module]:
-        """The modules a stage trains (sequential schedule): stage 1 the backbone, fusion and point head."""
+    def stage_modules(self, stage: int, joint: bool = False) -> list[nn.Module]:
+        """The modules a stage trains (sequential schedule): stage 1 the backbone, fusion and point head; with
+        ``joint``, stage 1 trains the pair and triple heads too."""
+        if joint and stage == 1:
+            return [self.backbone, self.fuse, self.stage1, self.stage2, self.stage3]
         return {1: [self.backbone, self.fuse, self.stage1], 2: [self.stage2], 3: [self.stage3]}[stage]
 
     def gripper_feature(self, tips: torch.Tensor) -> torch.Tensor:
@@ -431,7 +435,7 @@ class PSSN(nn.Module):
         s1, pool = logits.topk(min(k1, M), dim=1)
         sets, scores = [pool.unsqueeze(-1)], [s1]
         if n_fingers < 2:
-            return Proposal(logits, sets, scores)
+            return Proposal(logits, sets, scores, h)
         grid = pair_grid(pool.shape[1], xyz.device)
         pairs = pool[:, grid]  # (B, P, 2)
         s2 = self.score_sets(2, h, xyz, normals, g, pairs)
@@ -446,7 +450,7 @@ class PSSN(nn.Module):
             current = grown.gather(1, keep.unsqueeze(-1).expand(-1, -1, grown.shape[-1]))
             sets.append(current)
             scores.append(s)
-        return Proposal(logits, sets, scores)
+        return Proposal(logits, sets, scores, h)
 
 
 # --- losses and matching -------------------------------------------------------------------------------------------
@@ -462,7 +466,7 @@ def listnet_loss(logits: torch.Tensor, target: torch.Tensor, valid: torch.Tensor
     total = target.sum(dim=1)
     rows = total > 0
     if not rows.any():
-        return logits.sum() * 0.0
+        return logits.masked_fill(~torch.isfinite(logits), 0.0).sum() * 0.0  # 0, not -inf·0 (masked candidates)
     log_p = torch.log_softmax(logits[rows], dim=1)
     t = target[rows] / total[rows, None]
     return -(t * log_p.masked_fill(t == 0, 0.0)).sum(dim=1).mean()
