@@ -111,6 +111,15 @@ class Scene(Protocol):
         """The engine's contact points between each finger's links and the object now, reduced per finger."""
 
     def link_poses_world(self) -> dict[str, np.ndarray]: ...
+    def set_object_dynamics(self, mass: float | None = None, friction: float | None = None) -> None:
+        """From now until the next ``load_object``: the object's mass (kg; inertia scaled with it) and its friction
+        coefficient (the pair rule of ``egbench.backend.physics`` combines it with the hand's and the table's); None
+        keeps a value. Protocols that test with other physics than they observe with set these after observing."""
+
+    def set_object_load(self, force_world: np.ndarray, gravity: bool = True) -> None:
+        """From now until the next call or ``load_object``: a constant force (N, world frame) on the object's centre
+        of mass, and whether gravity acts on the object (the external-force tests)."""
+
     def diverged(self) -> bool:
         """Whether the engine itself reported a failed solve (MuJoCo's bad-acceleration warning); False for an engine
         with no such report. The judge adds its own checks on the state (``egbench.trial.judge.unstable``)."""

@@ -481,7 +481,67 @@ def check_info_and_clock(scene: Scene, gripper: Gripper, *, name: str | None = N
     return {"info": info}
 
 
-CHECKS = ("info_and_clock", "kinematics", "servo_tracking", "contact_reporting", "determinism", "order_independence")
+def check_external_force(scene: Scene, *, tolerance: float = 0.1) -> dict[str, Any]:
+    """The object physics the external-force protocols set (``Scene.set_object_load`` / ``set_object_dynamics``):
+    the test box floating 0.3 m up with gravity off stays put; pushed by ``m·a`` (a = 0.5 m/s²) along +x for 0.4 s
+    it moves ½·a·t² = 4 cm along x and nowhere else; with its mass doubled the same force moves it half as far;
+    resting on the table with gravity on, a push of half its weight is held by friction 0.8 (μ with the table 0.64)
+    and slides it with friction 0.4 (0.32). ``tolerance``: the share the distances may miss by."""
+    box, _ = conformance_objects()
+    accel, seconds = 0.5, 0.4
+    expected = 0.5 * accel * seconds**2
+    measured: dict[str, Any] = {}
+
+    def floating() -> np.ndarray:
+        scene.load_object(box)
+        T = resting_pose(box)
+        T[2, 3] += 0.3
+        scene.place_object(T)
+        return T
+
+    T0 = floating()
+    scene.set_object_load(np.zeros(3), gravity=False)
+    scene.step(0.2)
+    still = float(np.linalg.norm(scene.object_pose()[:3, 3] - T0[:3, 3]))
+    assert still < 1e-3, f"gravity off: the floating box moved {still * 1000:.2f} mm in 0.2 s"
+    for mass, want in ((box.mass, expected), (2 * box.mass, expected / 2)):
+        T0 = floating()
+        if mass != box.mass:
+            scene.set_object_dynamics(mass=mass)
+        scene.set_object_load(np.array([box.mass * accel, 0.0, 0.0]), gravity=False)
+        scene.step(seconds)
+        moved = scene.object_pose()[:3, 3] - T0[:3, 3]
+        assert abs(moved[0] - want) <= tolerance * want and np.all(np.abs(moved[1:]) < 1e-3), (
+            f"a {box.mass * accel:.3f} N push on {mass:.3f} kg for {seconds} s moved the box {moved * 1000} mm, "
+            f"not {want * 1000:.1f} mm along x"
+        )
+        measured[f"moved_m_at_{mass:g}_kg"] = moved.tolist()
+    for friction, slides in ((0.8, False), (0.4, True)):
+        scene.load_object(box)
+        scene.place_object(resting_pose(box))
+        scene.step(0.2)
+        x0 = scene.object_pose()[0, 3]
+        scene.set_object_dynamics(friction=friction)
+        scene.set_object_load(np.array([0.5 * box.mass * 9.81, 0.0, 0.0]))
+        scene.step(0.3)
+        slid = float(scene.object_pose()[0, 3] - x0)
+        assert (slid > 0.01) == slides, (
+            f"friction {friction}: a push of half the box's weight slid it {slid * 1000:.1f} mm "
+            f"({'it should slide' if slides else 'friction should hold it'})"
+        )
+        measured[f"slid_m_at_friction_{friction:g}"] = slid
+    return measured
+
+
+CHECKS = (
+    "info_and_clock",
+    "kinematics",
+    "servo_tracking",
+    "contact_reporting",
+    "external_force",
+    "determinism",
+    "order_independence",
+)
 
 
 def check_backend(
@@ -512,6 +572,7 @@ def check_backend(
         "kinematics": lambda scene: check_scene_kinematics(scene, gripper, seed=seed, arm=arm, **tolerances),
         "servo_tracking": lambda scene: check_servo_tracking(scene, gripper, seed=seed, arm=arm, **tolerances),
         "contact_reporting": lambda scene: check_contact_reporting(scene, gripper, arm=arm),
+        "external_force": lambda scene: check_external_force(scene),
     }
     common = {"arm": arm, "camera": camera, "seed": seed, "tolerance": repeat_tolerance}
     on_fresh_scenes: dict[str, Callable[[], Any]] = {

@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from egbench.backend.camera import CameraRig
-from egbench.backend.physics import RULE
+from egbench.backend.physics import GRAVITY_M_S2, RULE
 from egbench.backend.stepping import T_PARK_PALM_WORLD, PhysicsClock, WristPath
 from egbench.geometry import invert
 from egbench.hands.arm import Arm
@@ -99,6 +99,19 @@ class SceneKit(abc.ABC):
         ...
 
     @abc.abstractmethod
+    def _engine_object_force(self, force_world: np.ndarray) -> None:
+        """A force (N, world frame) on the object's centre of mass at every physics step from now until the next
+        call (zeros: none) or the next ``_engine_load_object``."""
+        ...
+
+    @abc.abstractmethod
+    def _engine_object_dynamics(self, mass: float, friction: float) -> None:
+        """From now until the next ``_engine_load_object``: the object's mass (kg; its inertia scaled with it, its
+        centre of mass kept) and its friction coefficient (``egbench.backend.physics``: the pair rule combines it with
+        the gripper's and the table's, as at load)."""
+        ...
+
+    @abc.abstractmethod
     def object_pose(self) -> np.ndarray: ...
 
     @abc.abstractmethod
@@ -114,12 +127,31 @@ class SceneKit(abc.ABC):
     def load_object(self, asset: ObjectAsset) -> None:
         self._engine_load_object(asset)
         self.asset = asset
+        self._object_mass, self._object_force, self._object_gravity = asset.mass, np.zeros(3), True
         self.clock.reset()
         self.park()
 
     def place_object(self, T_object_world: np.ndarray) -> None:
         self.park()
         self._engine_place_object(T_object_world)
+
+    def set_object_dynamics(self, mass: float | None = None, friction: float | None = None) -> None:
+        assert self.asset is not None, "load_object first"
+        self._object_mass = self._object_mass if mass is None else float(mass)
+        self._engine_object_dynamics(self._object_mass, self.asset.friction if friction is None else float(friction))
+        if not self._object_gravity:
+            self._send_object_force()  # the weight to cancel changed with the mass
+
+    def set_object_load(self, force_world: np.ndarray, gravity: bool = True) -> None:
+        self._object_force, self._object_gravity = np.asarray(force_world, float).copy(), bool(gravity)
+        self._send_object_force()
+
+    def _send_object_force(self) -> None:
+        """The commanded force plus, with gravity off for the object, its weight upwards (one uniform field)."""
+        force = self._object_force.copy()
+        if not self._object_gravity:
+            force[2] += self._object_mass * GRAVITY_M_S2
+        self._engine_object_force(force)
 
     def park(self) -> None:
         """Out of the camera's way: the floating gripper high above the table, the arm at home; hand open."""

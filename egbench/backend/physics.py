@@ -20,3 +20,12 @@ def pair_friction(mu_a: float, mu_b: float) -> float:
 # spinning friction and PhysX's minimum torsional patch radius realise it; the dataset's soft-finger ε assumes it
 # (``LabelSettings.torsion``). Before issue 11 only MuJoCo had it.
 TORSIONAL_FRICTION_M = 0.005
+
+
+# Gravity in every backend's world (m/s², along -z).
+GRAVITY_M_S2 = 9.81
+
+
+def object_friction_for(pair_mu: float, gripper_mu: float) -> float:
+    """The object's coefficient that gives a hand-object contact ``pair_mu`` under ``pair_friction``."""
+    return pair_mu / gripper_mu

@@ -214,16 +214,28 @@ def compare(
     all_: Annotated[
         bool, typer.Option("--all", help="also trials of configurations the suite last run into DIR did not have")
     ] = False,
+    by: Annotated[
+        str | None,
+        typer.Option(help="columns: 'simulator' or 'protocol' (default: protocol for one simulator and several)"),
+    ] = None,
 ) -> None:
-    """Backends side by side: success per configuration, failures, paired outcomes and physics settings."""
-    from egbench.results.compare import compare_backends, render_tables, to_markdown
+    """Backends (or protocols) side by side: success per configuration, failures, paired outcomes and physics
+    settings."""
+    from egbench.results.compare import compare_backends, protocol_name, render_tables, to_markdown
     from egbench.results.report import last_run_rows
     from egbench.results.store import ResultStore
 
     store = ResultStore(out, create=False)
     rows, hidden = last_run_rows(store.rows(), {} if all_ else store.meta())
     store.close()
-    comparison = compare_backends(rows)
+    if by is None:
+        import json
+
+        protocols = {protocol_name(json.loads(r["spec_json"])) for r in rows}
+        by = "protocol" if len({r["simulator"] for r in rows}) == 1 and len(protocols) > 1 else "simulator"
+    if by not in ("simulator", "protocol"):
+        raise typer.BadParameter(f"{by!r}: 'simulator' or 'protocol'", param_hint="--by")
+    comparison = compare_backends(rows, by=by)
     if markdown:
         typer.echo(to_markdown(comparison))
     else:

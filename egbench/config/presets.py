@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from egbench.config.versioned import Versioned
 from egbench.errors import ConfigError
@@ -19,6 +19,11 @@ Length = Annotated[float, Field(le=MAX_LENGTH)]
 Coordinate = Annotated[float, Field(ge=-MAX_LENGTH, le=MAX_LENGTH)]
 _FINITE = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
+Phase = Literal["approach", "close", "squeeze", "lift", "hold", "force_test"]
+DEFAULT_PHASES: tuple[str, ...] = ("approach", "close", "squeeze", "lift", "hold")
+ALL_PHASES: tuple[str, ...] = (*DEFAULT_PHASES, "force_test")
+EXECUTION_PHYSICS = ("object_gravity", "object_load_accel", "execution_mass", "execution_density", "execution_friction")
+
 
 class CameraSettings(BaseModel):
     model_config = _FINITE
@@ -32,8 +37,8 @@ class CameraSettings(BaseModel):
 class ProtocolSettings(Versioned):
     """Everything that decides a trial's outcome. Times in seconds (simulated), lengths in metres.
 
-    Fields in ``ADDED`` came with ``efficientgrasp-v2``; their defaults are v1's behaviour, and a v1 protocol dumps
-    without them (its trials keep their ids)."""
+    Fields in ``ADDED`` came with ``efficientgrasp-v2`` and the other benchmarks' presets (issue 18); their defaults
+    are v1's behaviour, and a protocol dumps without those it leaves at their default (its trials keep their ids)."""
 
     ADDED: ClassVar[tuple[str, ...]] = (
         "closing",
@@ -44,6 +49,17 @@ class ProtocolSettings(Versioned):
         "gqs_centre",
         "object_mass",
         "ik_error",
+        *EXECUTION_PHYSICS,
+        "phases",
+        "judge",
+        "lift_hold_s",
+        "force_accel",
+        "force_directions",
+        "force_s",
+        "force_regrasp",
+        "force_check",
+        "pose_tolerance_m",
+        "pose_tolerance_deg",
     )
     model_config = _FINITE
     name: str = "efficientgrasp-v1"
@@ -113,6 +129,96 @@ class ProtocolSettings(Versioned):
         description="'density': the hull at 400 kg/m³ (clipped to 30-600 g); 'object_set': the mass the object set "
         "knows (YCB's URDFs), else the density's",
     )
+    # --- the execution's phases and judge, and the physics it runs under (issue 18: other benchmarks' protocols) ---
+    phases: list[Phase] = Field(
+        list(DEFAULT_PHASES),
+        min_length=2,
+        description="the execution's phases in order, from approach, close, squeeze, lift, hold, force_test "
+        "(approach and close first, the rest in that order)",
+    )
+    judge: Literal["lifted", "force_test", "lift_pose"] = Field(
+        "lifted",
+        description="'lifted': the object's lowest point success_height above the table with min_fingers touching; "
+        "'force_test': the object moved at most pose_tolerance_m (and turned at most pose_tolerance_deg) under the "
+        "force test; 'lift_pose': the object within pose_tolerance_m / _deg of where the lift should have taken it",
+    )
+    object_gravity: bool = Field(
+        True, description="gravity on the object while the plan executes (off: it floats, as in zero-gravity tests)"
+    )
+    object_load_accel: list[Coordinate] = Field(
+        [0.0, 0.0, 0.0],
+        min_length=3,
+        max_length=3,
+        description="a constant force of the object's mass times this (m/s², world frame) on its centre of mass "
+        "while the plan executes (DexGraspBench's tabletop test: gravity off and 10·m N downwards)",
+    )
+    execution_mass: float | None = Field(
+        None, gt=0, le=1000, description="the object's mass (kg) while the plan executes; null: the observed mass"
+    )
+    execution_density: float | None = Field(
+        None,
+        gt=0,
+        le=100_000,
+        description="the object's mass while the plan executes as its hull's volume times this (kg/m³); null: the "
+        "observed mass",
+    )
+    execution_friction: float | None = Field(
+        None,
+        gt=0,
+        le=100,
+        description="the hand-object friction coefficient while the plan executes (egbench's pair rule gives the "
+        "object the coefficient that makes it); null: the object set's",
+    )
+    lift_hold_s: SimSeconds = Field(
+        0.0, ge=0, description="force_test: seconds the lifted grasp rests before the first force"
+    )
+    force_accel: float = Field(
+        0.0,
+        ge=0,
+        le=1000,
+        description="force_test: the force's size as the object's mass times this (m/s²; D(R,O): 0.5, "
+        "DexGraspBench: 10)",
+    )
+    force_directions: list[Literal["+x", "-x", "+y", "-y", "+z", "-z"]] = Field(
+        ["+x", "+y", "+z", "-x", "-y", "-z"], min_length=1, description="force_test: world axes, in this order"
+    )
+    force_s: SimSeconds = Field(1.0, gt=0, description="force_test: seconds each direction's force acts")
+    force_regrasp: bool = Field(
+        False,
+        description="force_test: each direction from a fresh grasp (the scene reset to the trial's placement and the "
+        "plan executed again; DexGraspBench) instead of one after another on the same grasp (D(R,O))",
+    )
+    force_check: Literal["end", "throughout"] = Field(
+        "end",
+        description="force_test: the object's displacement from where the test began, at its end (D(R,O)) or at "
+        "every control tick (DexGraspBench's early stop)",
+    )
+    pose_tolerance_m: Length = Field(0.02, gt=0, description="force_test / lift_pose: largest displacement (m)")
+    pose_tolerance_deg: float | None = Field(
+        None, gt=0, le=180, description="force_test / lift_pose: largest rotation (degrees); null: not judged"
+    )
+
+    @model_validator(mode="after")
+    def _phases_in_order(self) -> ProtocolSettings:
+        order = [p for p in ALL_PHASES if p in self.phases]
+        if self.phases != order or self.phases[:2] != ["approach", "close"]:
+            raise ValueError(f"phases {self.phases}: approach and close first, then in the order {list(ALL_PHASES)}")
+        if (self.judge == "force_test") != ("force_test" in self.phases):
+            raise ValueError("judge 'force_test' and the force_test phase go together")
+        if self.execution_mass is not None and self.execution_density is not None:
+            raise ValueError("execution_mass and execution_density: give one")
+        return self
+
+    def execution_settings(self) -> dict[str, Any]:
+        """What may differ between the protocols one plan is executed under (a list ``protocol:``): the settings
+        read only once the plan exists (``EXECUTION``)."""
+        return self.model_dump(mode="json", include=set(EXECUTION))
+
+    def plan_settings(self) -> dict[str, Any]:
+        """What decides the placement, the settling, the observed cloud and the plan: the same for every protocol
+        of a list, so that one plan serves them all."""
+        return self.model_dump(mode="json", exclude=set(EXECUTION) | set(RUN_LIMITS) | {"name"})
+
     trial_timeout_s: float = Field(
         600.0,
         gt=0,
@@ -154,6 +260,38 @@ class ProtocolSettings(Versioned):
 # finished (RERUN_FAILURES): the next run tries it again, under whatever budget it then has.
 RUN_LIMITS = frozenset({"trial_timeout_s", "propose_timeout_s", "solve_timeout_s"})
 
+# Settings read only once the plan exists (execute and judge): the protocols of a list ``protocol:`` may differ in
+# these and nothing else, so one placement, one observation and one plan serve them all (egbench.trial.protocol).
+EXECUTION = frozenset(
+    {
+        "approach_s",
+        "close_s",
+        "squeeze_s",
+        "lift_s",
+        "hold_s",
+        "control_dt",
+        "record_dt",
+        "approach_displacement_limit",
+        "success_height",
+        "min_fingers",
+        "closing",
+        "grip_travel",
+        "collision_rule",
+        "ik_error",
+        *EXECUTION_PHYSICS,
+        "phases",
+        "judge",
+        "lift_hold_s",
+        "force_accel",
+        "force_directions",
+        "force_s",
+        "force_regrasp",
+        "force_check",
+        "pose_tolerance_m",
+        "pose_tolerance_deg",
+    }
+)
+
 
 PRESETS: dict[str, dict[str, Any]] = {
     "efficientgrasp-v1": {},
@@ -169,6 +307,64 @@ PRESETS: dict[str, dict[str, Any]] = {
         "ik_error": "first_touch",
     },
 }
+# Other benchmarks' trial protocols (issue 18; docs/protocols.md says where every number comes from). Each observes
+# and plans as efficientgrasp-v2 does, so one plan is executed under any of them (a list ``protocol:``); what they
+# change is the execution's physics, its phases and its judge.
+PRESETS.update(
+    {
+        # D(R,O)-Grasp's Isaac Gym validator: gravity off, friction 3, density 500 kg/m³; after the grasp a force of
+        # 0.5 × the object's mass (in N: 0.5 m/s²) along +x, +y, +z, -x, -y, -z for 1 s each, one after another;
+        # success when the object ends within 2 cm of where the forces began. egbench lifts the grasp 10 cm first
+        # (D(R,O) has no table).
+        "dro-force-v1": {
+            **PRESETS["efficientgrasp-v2"],
+            "object_gravity": False,
+            "execution_density": 500.0,
+            "execution_friction": 3.0,
+            "phases": ["approach", "close", "squeeze", "lift", "force_test"],
+            "judge": "force_test",
+            "force_accel": 0.5,
+            "force_directions": ["+x", "+y", "+z", "-x", "-y", "-z"],
+            "force_s": 1.0,
+            "force_check": "end",
+            "pose_tolerance_m": 0.02,
+        },
+        # DexGraspBench's force-closure test (`main` branch): gravity off, object 100 g, friction 0.6; for each of
+        # -x, +x, -y, +y, -z, +z a fresh grasp, then 10 × the mass (N) for 2 s; success when the object stays within
+        # 5 cm and 15° throughout every direction. egbench lifts the grasp 10 cm first (the benchmark has no table).
+        "dexgraspbench-fc-v1": {
+            **PRESETS["efficientgrasp-v2"],
+            "object_gravity": False,
+            "execution_mass": 0.1,
+            "execution_friction": 0.6,
+            "phases": ["approach", "close", "squeeze", "lift", "force_test"],
+            "judge": "force_test",
+            "force_accel": 10.0,
+            "force_directions": ["-x", "+x", "-y", "+y", "-z", "+z"],
+            "force_s": 2.0,
+            "force_regrasp": True,
+            "force_check": "throughout",
+            "pose_tolerance_m": 0.05,
+            "pose_tolerance_deg": 15.0,
+        },
+        # DexGraspBench's tabletop lift (`main` branch): object 100 g, friction 0.6, gravity replaced by 10 × the mass
+        # (N) downwards; grasp, squeeze, lift 10 cm in 0.4 s, no hold; success when the object is within 5 cm and 15°
+        # of where the lift should have taken it.
+        "dexgraspbench-lift-v1": {
+            **PRESETS["efficientgrasp-v2"],
+            "object_gravity": False,
+            "object_load_accel": [0.0, 0.0, -10.0],
+            "execution_mass": 0.1,
+            "execution_friction": 0.6,
+            "phases": ["approach", "close", "squeeze", "lift"],
+            "judge": "lift_pose",
+            "lift_s": 0.4,
+            "hold_s": 0.0,
+            "pose_tolerance_m": 0.05,
+            "pose_tolerance_deg": 15.0,
+        },
+    }
+)
 
 
 def resolve_protocol(preset: str, overrides: dict[str, Any] | None = None) -> ProtocolSettings:

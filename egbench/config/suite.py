@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import itertools
 import json
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -81,10 +82,29 @@ class Suite(_Strict):
     ik_solvers: list[PluginRef] = Field(min_length=1)
     object_sets: list[ObjectSetRef] = Field(min_length=1)
     trials_per_object: int = Field(5, ge=1, le=10_000)
-    protocol: ProtocolName = "efficientgrasp-v1"
+    protocol: ProtocolName | list[ProtocolName] = Field(
+        "efficientgrasp-v1",
+        description="a preset, or a list of presets that one plan per trial is executed under (each its own row); a "
+        "list's presets must observe and plan alike (ProtocolSettings.plan_settings)",
+    )
     overrides: dict[str, Any] = {}
     output: str | None = Field(None, description="output directory (relative to the suite file)")
     workers: int = Field(1, ge=1)
+
+    @property
+    def protocols(self) -> list[str]:
+        """The suite's protocol presets, in order (one, or a list's)."""
+        return [self.protocol] if isinstance(self.protocol, str) else list(self.protocol)
+
+    @field_validator("protocol")
+    @classmethod
+    def _a_list_names_each_once(cls, value: Any) -> Any:
+        if isinstance(value, list):
+            if not value:
+                raise ValueError("an empty list: name at least one preset")
+            if len(set(value)) != len(value):
+                raise ValueError(f"{value}: a preset twice would give the same trials twice; list each once")
+        return value
 
     @field_validator("simulators", "grippers", "generators", "ik_solvers", "object_sets", mode="before")
     @classmethod
@@ -222,10 +242,18 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
         raise ConfigError("\n".join(errors))
 
     try:
-        settings = resolve_protocol(suite.protocol, suite.overrides)
-        protocol, run_limits = settings.identity(), settings.run_limits()
+        resolved = [resolve_protocol(name, suite.overrides) for name in suite.protocols]
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc, loaded.source, loaded.positions, prefix=("overrides",))) from exc
+    for other in resolved[1:]:
+        plan_a, plan_b = resolved[0].plan_settings(), other.plan_settings()
+        if plan_a != plan_b:
+            fields = sorted(k for k in plan_a.keys() | plan_b.keys() if plan_a.get(k) != plan_b.get(k))
+            raise ConfigError(
+                f"{loaded.where('protocol')} protocol: {resolved[0].name} and {other.name} differ in what they "
+                f"observe or plan with ({', '.join(fields)}), so one plan cannot serve both; run them as two suites"
+            )
+    protocols = [(settings.identity(), settings.run_limits()) for settings in resolved]
 
     options: dict[str, dict[str, Any]] = {}
     for field, kind in _PLUGIN_FIELDS:
@@ -261,7 +289,7 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
             objects.append((ref.name, name, resolved))
     if errors:
         raise ConfigError("\n".join(errors))
-    total = len(objects) * suite.trials_per_object
+    total = len(objects) * suite.trials_per_object * len(protocols)
     for field in ("simulators", "grippers", "generators", "ik_solvers"):
         total *= len(getattr(suite, field))
     if total > MAX_TRIALS:
@@ -276,7 +304,7 @@ def expand(loaded: LoadedSuite, registry: Registry) -> list[TrialSpec]:
             for gi, gen in enumerate(suite.generators):
                 for ii, ik in enumerate(suite.ik_solvers):
                     for set_name, obj, set_options in objects:
-                        for t in range(suite.trials_per_object):
+                        for t, (protocol, run_limits) in itertools.product(range(suite.trials_per_object), protocols):
                             plugin_options = {
                                 "simulator": options[f"simulators:{si}"],
                                 "generator": options[f"generators:{gi}"],

@@ -1,5 +1,7 @@
 """Backends side by side: success per configuration and simulator, the physics settings each result recorded, and
-how often the same trial (same seed: same object, pose, camera) ended the same way on two backends."""
+how often the same trial (same seed: same object, pose, camera) ended the same way on two backends. With
+``by="protocol"`` the columns are trial protocols instead (a list ``protocol:`` executes one plan under each, so the
+pairing is the same plan judged two ways)."""
 
 from __future__ import annotations
 
@@ -25,6 +27,12 @@ class BackendComparison:
     failures: dict[str, collections.Counter]  # simulator → failure reason counts (errors included, by their type)
     errors: dict[str, int] = dataclasses.field(default_factory=dict)  # simulator → trials that ended in an error
     configs: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)  # config hash → what it holds
+    by: str = "simulator"  # what the columns are: simulators (backends) or protocols
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The plugin names a row of the success table is keyed by."""
+        return CONFIGURATION if self.by == "simulator" else ("simulator", *CONFIGURATION)
 
     @property
     def mixed(self) -> bool:
@@ -52,21 +60,44 @@ class BackendComparison:
         return lines
 
 
-def compare_backends(rows: Iterable[dict[str, Any]]) -> BackendComparison:
-    """Success per configuration and simulator. The success rates count trials with an outcome, as ``egbench
-    results`` does; trials that ended in an error are counted apart."""
+def protocol_name(spec: dict[str, Any]) -> str:
+    return str(spec.get("protocol", {}).get("name", "efficientgrasp-v1"))
+
+
+def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> BackendComparison:
+    """Success per configuration and simulator (``by="protocol"``: per configuration, simulator included, and
+    protocol). The success rates count trials with an outcome, as ``egbench results`` does; trials that ended in an
+    error are counted apart."""
     from egbench.results.report import config_hash, configuration, is_error
 
+    if by not in ("simulator", "protocol"):
+        raise ValueError(f"compare by {by!r}: 'simulator' or 'protocol'")
     rows = list(rows)
     specs = [json.loads(r["spec_json"]) for r in rows]
+
+    def column(r: dict[str, Any], spec: dict[str, Any]) -> tuple[str, str]:
+        if by == "protocol":
+            return protocol_name(spec), config_hash(spec.get("protocol", {}))
+        return r["simulator"], config_hash(spec.get("plugin_options", {}).get("simulator", {}))
+
     sim_options = collections.defaultdict(set)
     for r, spec in zip(rows, specs, strict=True):
-        sim_options[r["simulator"]].add(config_hash(spec.get("plugin_options", {}).get("simulator", {})))
+        name, variant = column(r, spec)
+        sim_options[name].add(variant)
 
     def label(r: dict[str, Any], spec: dict[str, Any]) -> str:
-        if len(sim_options[r["simulator"]]) == 1:
-            return r["simulator"]
-        return f"{r['simulator']}@{config_hash(spec.get('plugin_options', {}).get('simulator', {}))[:6]}"
+        name, variant = column(r, spec)
+        return name if len(sim_options[name]) == 1 else f"{name}@{variant[:6]}"
+
+    def config_of(spec: dict[str, Any]) -> dict[str, Any]:
+        if by == "simulator":
+            return configuration(spec, simulator=False)
+        config = configuration(spec)
+        config.pop("protocol")
+        return config
+
+    keys = CONFIGURATION if by == "simulator" else ("simulator", *CONFIGURATION)
+    trial = TRIAL if by == "simulator" else ("simulator", *TRIAL)
 
     success: dict[tuple[str, ...], dict[str, list[int]]] = collections.defaultdict(
         lambda: collections.defaultdict(lambda: [0, 0])
@@ -80,7 +111,7 @@ def compare_backends(rows: Iterable[dict[str, Any]]) -> BackendComparison:
     for r, spec in zip(rows, specs, strict=True):
         sim = label(r, spec)
         labels.add(sim)
-        config = configuration(spec, simulator=False)
+        config = config_of(spec)
         digest = config_hash(config)
         configs[digest] = config
         if r["failure"]:
@@ -88,14 +119,14 @@ def compare_backends(rows: Iterable[dict[str, Any]]) -> BackendComparison:
         if is_error(r["failure"]):
             errors[sim] += 1
             continue
-        cell = success[(*(r[k] for k in CONFIGURATION), digest)][sim]
+        cell = success[(*(r[k] for k in keys), digest)][sim]
         cell[0] += int(r["success"])
         cell[1] += 1
         backend = json.loads(r["payload_json"]).get("backend", {})
         for key, value in backend.items():
             if key not in _NOT_SETTINGS:
                 seen_settings[sim][key].add(str(value))
-        outcome[(*(r[k] for k in TRIAL), digest)][sim] = bool(r["success"])
+        outcome[(*(r[k] for k in trial), digest)][sim] = bool(r["success"])
     simulators = sorted(labels)
     agreement = {}
     for a, b in itertools.combinations(simulators, 2):
@@ -111,6 +142,7 @@ def compare_backends(rows: Iterable[dict[str, Any]]) -> BackendComparison:
         failures=dict(failures),
         errors=dict(errors),
         configs=configs,
+        by=by,
     )
 
 
@@ -131,7 +163,7 @@ def _totals(c: BackendComparison) -> dict[str, tuple[int, int]]:
 
 
 def success_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
-    names = [*CONFIGURATION, "config"] if c.mixed else list(CONFIGURATION)
+    names = [*c.names, "config"] if c.mixed else list(c.names)
     header = [*names, *c.simulators]
     rows = [[*key[: len(names)], *(_rate(cells.get(sim)) for sim in c.simulators)] for key, cells in c.success.items()]
     totals = _totals(c)
@@ -149,7 +181,8 @@ def settings_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
 
 def agreement_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
     rows = [[a, b, str(n), "-" if not n else f"{100 * same / n:.0f}%"] for (a, b), (same, n) in c.agreement.items()]
-    return ["backend", "backend", "paired trials", "same outcome"], rows
+    what = "backend" if c.by == "simulator" else "protocol"
+    return [what, what, "paired trials", "same outcome"], rows
 
 
 def failure_table_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
@@ -167,9 +200,19 @@ SECTIONS = (
 )
 
 
+def _sections(c: BackendComparison):
+    if c.by == "simulator":
+        return SECTIONS
+    return (
+        ("success rate per protocol", success_rows),
+        ("failures per protocol", failure_table_rows),
+        ("same plan, same outcome", agreement_rows),
+    )
+
+
 def to_markdown(c: BackendComparison) -> str:
     parts = []
-    for title, make in SECTIONS:
+    for title, make in _sections(c):
         header, rows = make(c)
         lines = [f"**{title}**", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         lines += ["| " + " | ".join(row) + " |" for row in rows]
@@ -181,7 +224,7 @@ def render_tables(c: BackendComparison) -> list:
     from rich.table import Table
 
     tables = []
-    for title, make in SECTIONS:
+    for title, make in _sections(c):
         header, rows = make(c)
         table = Table(title=title)
         for col in header:

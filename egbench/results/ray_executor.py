@@ -64,16 +64,19 @@ def start_ray(address: str | None, workers: int | None) -> bool:
     return True
 
 
-def _result(ray: Any, spec: TrialSpec, ref: Any, timed_out: bool, timeout_s: float) -> TrialResult:
-    """A finished task as a result: the trial's own, or the error that ended it."""
+def _results(ray: Any, group: list[TrialSpec], ref: Any, timed_out: bool, timeout_s: float) -> list[TrialResult]:
+    """A finished task of one plan group (``egbench.results.workers.plan_groups``) as its results."""
     try:
-        return ray.get(ref)
+        results = ray.get(ref)
+        return results if isinstance(results, list) else [results]
     except ray.exceptions.TaskCancelledError:
-        return timeout_result(spec, timeout_s) if timed_out else error_result(spec, RuntimeError("cancelled"))
+        if timed_out:
+            return [timeout_result(spec, timeout_s) for spec in group]
+        return [error_result(spec, RuntimeError("cancelled")) for spec in group]
     except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError, ray.exceptions.ActorDiedError):
-        return crashed_result(spec, None)
+        return [crashed_result(spec, None) for spec in group]
     except Exception as exc:  # the task could not run (an import failed on the node, an object was lost)
-        return error_result(spec, exc)
+        return [error_result(spec, exc) for spec in group]
 
 
 def run_on_ray(
@@ -90,31 +93,34 @@ def run_on_ray(
     ray = import_ray()
     started = start_ray(address, workers)
     try:
-        from egbench.results.workers import ray_worker_run
+        from egbench.results.workers import plan_groups, ray_worker_run
 
         task = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(ray_worker_run).options(
             name=TASK_NAME
         )
         cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
         window = min(workers, cpus) if workers else cpus
-        todo = collections.deque(specs)
-        in_flight: dict[Any, tuple[TrialSpec, float]] = {}
+        todo = collections.deque(plan_groups(list(specs)))  # one task per plan (a list protocol: several trials)
+        in_flight: dict[Any, tuple[list[TrialSpec], float]] = {}
         try:
             while todo or in_flight:
                 while todo and len(in_flight) < window:
-                    spec = todo.popleft()
-                    ref = task.remote(spec.canonical_json(), str(Path(out_dir).resolve()), record)
-                    in_flight[ref] = (spec, time.monotonic() + timeout_s)
+                    group = todo.popleft()
+                    jobs = [s.canonical_json() for s in group] if len(group) > 1 else group[0].canonical_json()
+                    ref = task.remote(jobs, str(Path(out_dir).resolve()), record)
+                    in_flight[ref] = (group, time.monotonic() + timeout_s * len(group))
                 ready, _ = ray.wait(list(in_flight), num_returns=1, timeout=1.0)
                 for ref in ready:
-                    spec, _deadline = in_flight.pop(ref)
-                    finished(_result(ray, spec, ref, False, timeout_s))
+                    group, _deadline = in_flight.pop(ref)
+                    for result in _results(ray, group, ref, False, timeout_s):
+                        finished(result)
                 now = time.monotonic()
-                for ref, (spec, deadline) in list(in_flight.items()):
+                for ref, (group, deadline) in list(in_flight.items()):
                     if now > deadline:
                         ray.cancel(ref, force=True)  # kills the worker running it; Ray starts another
                         in_flight.pop(ref)
-                        finished(_result(ray, spec, ref, True, timeout_s))
+                        for result in _results(ray, group, ref, True, timeout_s):
+                            finished(result)
         except KeyboardInterrupt:
             for ref in in_flight:
                 ray.cancel(ref, force=True)

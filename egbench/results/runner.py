@@ -24,7 +24,7 @@ from egbench.results.fingerprint import Fingerprints, changes
 from egbench.results.outcome import crashed_result, error_result, timeout_result
 from egbench.results.report import META_CONFIGURATIONS, META_PLUGIN_FINGERPRINTS, config_hash, configuration
 from egbench.results.store import ResultStore
-from egbench.results.workers import WorkerContext, worker_init, worker_run
+from egbench.results.workers import WorkerContext, plan_groups, worker_init, worker_run
 from egbench.trial.types import TrialResult, TrialSpec
 
 EXECUTORS = ("local", "ray")
@@ -122,31 +122,33 @@ def run_in_process(
     stored as ``error:timeout`` and the scenes it may have left half-stepped are rebuilt."""
     context = WorkerContext(registry)
     try:
-        for spec in specs:
+        for group in plan_groups(list(specs)):
             try:
-                with wall_clock_limit(timeout_s):
-                    result = context.run(spec, out_dir, record)
+                with wall_clock_limit(timeout_s * len(group)):
+                    results = context.run_group(group, out_dir, record)
             except TrialTimedOut:
                 context.close()
                 context = WorkerContext(registry)
-                result = timeout_result(spec, timeout_s)
-            finished(result)
+                results = [timeout_result(spec, timeout_s) for spec in group]
+            for result in results:
+                finished(result)
     finally:
         context.close()
 
 
-def _pool_result(spec: TrialSpec, future: cf.Future, timeout_s: float) -> TrialResult:
-    """A finished pool task as a result: the trial's own, or the error that ended it."""
+def _pool_results(group: list[TrialSpec], future: cf.Future, timeout_s: float) -> list[TrialResult]:
+    """A finished pool task of one plan group as its results: the trials' own, or the error that ended them."""
     from pebble import ProcessExpired
 
     try:
-        return future.result()
+        results = future.result()
+        return results if isinstance(results, list) else [results]
     except ProcessExpired as exc:  # the worker died under this trial (segfault, OOM killer, kill -9)
-        return crashed_result(spec, exc.exitcode)
+        return [crashed_result(spec, exc.exitcode) for spec in group]
     except TimeoutError:  # pebble stopped the worker
-        return timeout_result(spec, timeout_s)
+        return [timeout_result(spec, timeout_s) for spec in group]
     except Exception as exc:  # the pool itself failed (a worker's initializer, a broken channel)
-        return error_result(spec, exc)
+        return [error_result(spec, exc) for spec in group]
 
 
 def run_in_pool(
@@ -163,12 +165,14 @@ def run_in_pool(
         context=multiprocessing.get_context("spawn"),
     )
     try:
-        futures = {
-            pool.schedule(worker_run, args=(s.canonical_json(), str(out_dir), record), timeout=timeout_s): s
-            for s in specs
-        }
+        futures = {}
+        for group in plan_groups(list(specs)):
+            task = [s.canonical_json() for s in group] if len(group) > 1 else group[0].canonical_json()
+            limit = timeout_s * len(group)
+            futures[pool.schedule(worker_run, args=(task, str(out_dir), record), timeout=limit)] = group
         for future in cf.as_completed(futures):
-            finished(_pool_result(futures[future], future, timeout_s))
+            for result in _pool_results(futures[future], future, timeout_s):
+                finished(result)
     finally:
         pool.stop()
         pool.join()
@@ -265,7 +269,7 @@ def run_suite(
         todo = todo[:limit]
     if on_start:
         on_start(summary.skipped + len(todo), summary.skipped)
-    timeout_s = resolve_protocol(loaded.suite.protocol, loaded.suite.overrides).trial_timeout_s
+    timeout_s = resolve_protocol(loaded.suite.protocols[0], loaded.suite.overrides).trial_timeout_s
 
     def finished(result: TrialResult) -> None:
         result.plugins = fingerprints.of(result.spec)

@@ -100,10 +100,17 @@ class WorkerContext:
         )
 
     def run(self, spec: TrialSpec, out_dir: Path | None, record: bool) -> TrialResult:
-        from egbench.trial.protocol import run_trial
+        return self.run_group([spec], out_dir, record)[0]
 
-        settings = ProtocolSettings.model_validate({**spec.protocol, **spec.run_limits})
-        result: dict[str, Any] = {"timings_s": {}}
+    def run_group(self, specs: list[TrialSpec], out_dir: Path | None, record: bool) -> list[TrialResult]:
+        """One trial under each of its protocols (``specs`` differ in the protocol only; ``plan_group``): planned
+        once, executed under each, one result per spec."""
+        from egbench.trial.protocol import run_trials
+
+        spec = specs[0]
+        settings = [ProtocolSettings.model_validate({**s.protocol, **s.run_limits}) for s in specs]
+        results: list[dict[str, Any]] = [{"timings_s": {}} for _ in specs]
+        failures: list[Any] = [None] * len(specs)
         backend: dict[str, Any] = {}
         gripper = asset = None
         try:
@@ -113,16 +120,40 @@ class WorkerContext:
             scene = self.scene(spec, gripper)
             generator = self.plugin("contact_generators", spec.generator, options["generator"])
             ik = self.plugin("ik_solvers", spec.ik_solver, options["ik_solver"])
-            result = run_trial(spec, scene, gripper, asset, generator, ik, settings, record, self.arm(spec))
+            results = run_trials(specs, scene, gripper, asset, generator, ik, settings, record, self.arm(spec))
             backend = scene.info()
-            failure = result["failure"]
+            failures = [r["failure"] for r in results]
         except Exception as exc:  # a trial's bug must not lose the suite: record it and go on
-            failure = capture_error(exc, result)
+            results = [{"timings_s": {}} for _ in specs]
+            failures = [capture_error(exc, r) for r in results]
 
-        recording = None
-        if record and out_dir is not None and gripper is not None and asset is not None and "trace" in result:
-            recording = record_trial(out_dir, spec, gripper, asset, result, None if failure is None else str(failure))
-        return trial_result(spec, result, failure, backend, recording)
+        out = []
+        for s, result, failure in zip(specs, results, failures, strict=True):
+            recording = None
+            if record and out_dir is not None and gripper is not None and asset is not None and "trace" in result:
+                why = None if failure is None else str(failure)
+                recording = record_trial(out_dir, s, gripper, asset, result, why)
+            out.append(trial_result(s, result, failure, backend, recording))
+        return out
+
+
+def plan_key(spec: TrialSpec) -> str:
+    """What a trial is but for its protocol's execution settings: trials with one key share one plan (a list
+    ``protocol:``; ``egbench.config.presets.EXECUTION``)."""
+    from egbench.config.presets import EXECUTION
+
+    identity = json.loads(spec.canonical_json())
+    identity.pop("run_limits")
+    identity["protocol"] = {k: v for k, v in identity["protocol"].items() if k not in EXECUTION and k != "name"}
+    return json.dumps(identity, sort_keys=True)
+
+
+def plan_groups(specs: list[TrialSpec]) -> list[list[TrialSpec]]:
+    """The specs as groups that share one plan, in the order their first members come."""
+    groups: dict[str, list[TrialSpec]] = {}
+    for spec in specs:
+        groups.setdefault(plan_key(spec), []).append(spec)
+    return list(groups.values())
 
 
 _WORKER: WorkerContext | None = None
@@ -157,13 +188,17 @@ def worker_init(parent_pid: int | None = None) -> None:
     atexit.register(_WORKER.close)
 
 
-def worker_run(spec_json: str, out_dir: str | None, record: bool) -> TrialResult:
-    """One trial in a pool worker, with the context ``worker_init`` built."""
+def worker_run(spec_json: str | list[str], out_dir: str | None, record: bool) -> TrialResult | list[TrialResult]:
+    """One trial in a pool worker, with the context ``worker_init`` built; a list of specs is one plan group
+    (``WorkerContext.run_group``) and gives a list of results."""
     assert _WORKER is not None
-    return _WORKER.run(TrialSpec.from_json(spec_json), Path(out_dir) if out_dir else None, record)
+    where = Path(out_dir) if out_dir else None
+    if isinstance(spec_json, list):
+        return _WORKER.run_group([TrialSpec.from_json(s) for s in spec_json], where, record)
+    return _WORKER.run(TrialSpec.from_json(spec_json), where, record)
 
 
-def ray_worker_run(spec_json: str, out_dir: str | None, record: bool) -> TrialResult:
+def ray_worker_run(spec_json: str | list[str], out_dir: str | None, record: bool) -> TrialResult | list[TrialResult]:
     """One trial as a Ray task; the worker process builds its context on its first trial and keeps it (Ray reuses
     worker processes, so scenes are reused across its trials as in the pool)."""
     global _WORKER

@@ -41,6 +41,26 @@ def unstable(scene: Scene) -> bool:
     return bool(not np.isfinite(speed) or speed > UNSTABLE_SPEED_M_S)
 
 
+def within_tolerance(moved_m: float | None, turned_rad: float | None, settings: ProtocolSettings) -> bool:
+    """Whether a displacement and rotation are within the protocol's ``pose_tolerance_m`` / ``_deg``."""
+    if moved_m is None or moved_m > settings.pose_tolerance_m:
+        return False
+    return settings.pose_tolerance_deg is None or (
+        turned_rad is not None and np.rad2deg(turned_rad) <= settings.pose_tolerance_deg
+    )
+
+
+def succeeded(outcome: ExecutionOutcome, gripper: Gripper, settings: ProtocolSettings) -> bool:
+    """The protocol's success test (``settings.judge``) on an execution that did not blow up."""
+    need = min(settings.min_fingers, gripper.n_fingers)
+    if settings.judge == "force_test":
+        return within_tolerance(outcome.force_moved_m, outcome.force_turned_rad, settings)
+    if settings.judge == "lift_pose":
+        return outcome.lift_pose_error is not None and within_tolerance(*outcome.lift_pose_error, settings)
+    held = outcome.object_lift_m >= settings.success_height and outcome.fingers_in_contact_at_end >= need
+    return outcome.fingers_in_contact_after_close >= need and held
+
+
 def judge(outcome: ExecutionOutcome, gripper: Gripper, settings: ProtocolSettings) -> str | None:
     """None for success, else one reason from the closed set. With ``collision_rule: failed_and_pushed`` an object
     pushed during the approach names the reason of a failed trial only; a grasp that lifts succeeds."""
@@ -50,11 +70,12 @@ def judge(outcome: ExecutionOutcome, gripper: Gripper, settings: ProtocolSetting
     pushed = outcome.object_displacement_on_approach_m > settings.approach_displacement_limit
     if settings.collision_rule == "end_of_approach" and pushed:
         return FailureReason.COLLISION_ON_APPROACH
-    held = outcome.object_lift_m >= settings.success_height and outcome.fingers_in_contact_at_end >= need
-    if outcome.fingers_in_contact_after_close >= need and held:
+    if succeeded(outcome, gripper, settings):
         return None
     if pushed:
         return FailureReason.COLLISION_ON_APPROACH
     if outcome.fingers_in_contact_after_close < need:
         return FailureReason.NO_CONTACT
+    if settings.judge == "force_test":
+        return FailureReason.MOVED_BY_FORCE
     return FailureReason.SLIPPED

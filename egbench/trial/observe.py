@@ -44,10 +44,21 @@ def settle_and_observe(
     timings = {} if timings is None else timings
     scene_rng = np.random.default_rng(seed)
     with timed(timings, "settle"):
-        scene.load_object(asset.with_protocol_mass(settings.object_mass))
-        scene.place_object(random_object_pose(asset, settings, scene_rng))
-        settle(scene, settings)
+        _place_and_settle(scene, asset, settings, scene_rng)
     with timed(timings, "observe"):
         cloud = observe(scene, settings, scene_rng)
         T_object_world = scene.object_pose()
     return cloud, T_object_world
+
+
+def _place_and_settle(scene: Scene, asset: ObjectAsset, settings: ProtocolSettings, rng: np.random.Generator) -> None:
+    scene.load_object(asset.with_protocol_mass(settings.object_mass))
+    scene.place_object(random_object_pose(asset, settings, rng))
+    settle(scene, settings)
+
+
+def settle_placement(scene: Scene, asset: ObjectAsset, settings: ProtocolSettings, seed: int) -> None:
+    """The scene put back where ``settle_and_observe`` left it for this seed (the object reloaded, dropped in the
+    same pose and settled again; the engine's own state rebuilt as on any load), without observing: another
+    protocol, or another force direction, executes the same plan from the same start."""
+    _place_and_settle(scene, asset, settings, np.random.default_rng(seed))

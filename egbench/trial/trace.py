@@ -24,6 +24,10 @@ class Trace:
         self.frames: list[dict[str, Any]] = []
         self._next = 0.0
 
+    def restart(self) -> None:
+        """The scene's clock started again (a reset to the placement): the next frame is recorded at once."""
+        self._next = 0.0
+
     def maybe_record(self, phase: str) -> None:
         if self.period is None or self.scene.time + 1e-9 < self._next:
             return

@@ -35,6 +35,7 @@ class FailureReason(enum.StrEnum):
     GENERATOR_TIMEOUT = "generator_timeout"
     SOLVER_TIMEOUT = "solver_timeout"
     UNSUPPORTED_GRIPPER = "unsupported_gripper"  # the generator's method cannot represent this hand (UniGrasp: RUTH)
+    MOVED_BY_FORCE = "moved_by_force"  # the external-force test pushed the held object past its tolerance
 
     @staticmethod
     def error(exc: BaseException) -> str:
@@ -55,6 +56,13 @@ class ExecutionOutcome:
     trace: dict[str, Any] = dataclasses.field(default_factory=dict)  # time series for the recorder
     # (N, 3) each fingertip where it first touched the object while closing (NaN: never)
     first_touch_world: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))
+    # the external-force test (judge ``force_test``): the object's displacement (m) and rotation (rad) from where the
+    # test began, at its end or the largest (``force_check``); None: no force test ran
+    force_moved_m: float | None = None
+    force_turned_rad: float | None = None
+    # judge ``lift_pose``: distance (m) and rotation (rad) of the object from its pose before the grasp raised by
+    # ``lift_height``
+    lift_pose_error: tuple[float, float] | None = None
 
 
 @dataclasses.dataclass(frozen=True)

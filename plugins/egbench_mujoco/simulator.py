@@ -11,6 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.backend.kit import SceneKit
 from egbench.backend.logs import engine_message
+from egbench.backend.physics import TABLE_FRICTION, pair_friction
 from egbench.errors import SimulatorUnavailableError
 from egbench.geometry import quat_wxyz
 from egbench.hands.arm import Arm
@@ -69,6 +70,7 @@ class MujocoScene(SceneKit):
         self._mj = mujoco
         self.config = config
         self._renderer = None
+        self._changed = False  # object dynamics changed since the model was built (egbench's external-force tests)
         self._build(None)
         self.park()
 
@@ -95,11 +97,15 @@ class MujocoScene(SceneKit):
             self._obj_dof = m.jnt_dofadr[m.body_jntadr[self._obj_body]]
             self._obj_geom = m.geom("object_geom").id
             self._obj_visual = m.geom("object_visual").id
+            self._obj_pairs = np.flatnonzero(m.pair_geom1 == self._obj_geom)
+            self._table_geom = m.geom("table").id
+            self._obj_compiled = (float(m.body_mass[self._obj_body]), m.body_inertia[self._obj_body].copy())
+        self._changed = False
         self.close()
 
     # --- engine calls ---------------------------------------------------------------------------------------
     def _engine_load_object(self, asset: ObjectAsset) -> None:
-        if asset is not self.asset:
+        if asset is not self.asset or self._changed:  # a model whose object dynamics changed is compiled afresh
             self._build(asset)
         else:
             self._mj.mj_resetData(self.model, self.data)
@@ -133,6 +139,22 @@ class MujocoScene(SceneKit):
     def _engine_move_wrist(self, T_wrist_world: np.ndarray, teleport: bool) -> None:
         self.data.mocap_pos[self._mocap] = T_wrist_world[:3, 3]
         self._mj.mju_mat2Quat(self.data.mocap_quat[self._mocap], T_wrist_world[:3, :3].ravel())
+
+    def _engine_object_force(self, force_world: np.ndarray) -> None:
+        self.data.xfrc_applied[self._obj_body] = [*force_world, 0.0, 0.0, 0.0]  # held until changed
+
+    def _engine_object_dynamics(self, mass: float, friction: float) -> None:
+        m = self.model
+        self._changed = True
+        mass0, inertia0 = self._obj_compiled
+        m.body_mass[self._obj_body] = mass
+        m.body_inertia[self._obj_body] = inertia0 * (mass / mass0)
+        object_table = pair_friction(TABLE_FRICTION, friction)
+        m.geom_friction[self._obj_geom, 0] = m.geom_friction[self._table_geom, 0] = object_table
+        m.pair_friction[self._obj_pairs, :2] = pair_friction(self.gripper.spec.friction, friction)
+        # the constraint solver's mass-dependent constants (body_invweight0, …) for the new mass; a scratch MjData
+        # keeps this trial's state
+        self._mj.mj_setConst(m, self._mj.MjData(m))
 
     def _engine_step(self, n: int) -> None:
         self._mj.mj_step(self.model, self.data, nstep=n)

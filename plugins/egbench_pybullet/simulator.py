@@ -67,6 +67,7 @@ class PybulletScene(SceneKit):
 
             self.client = c = BulletClient(connection_mode=pybullet.DIRECT)
         self._pb, self.config, self._object = pybullet, config, None
+        self._object_force: list[float] | None = None  # an external force on the object, applied every step
         self.world = w = World(pybullet, c, gripper, config, arm)
         self._hand, self.T_wrist_root = w.hand, w.T_com_root
         self._kp = np.array([kp for kp, _ in gripper.drive_limits()])
@@ -102,6 +103,7 @@ class PybulletScene(SceneKit):
             collisionMargin=0.0,
         )
         self._T_com_object = make_transform(axes, np.zeros(3))  # PyBullet reports the inertial frame's pose
+        self._object_moments, self._object_force = moments, None
 
     def _engine_place_object(self, T_object_world: np.ndarray) -> None:
         T_com = T_object_world @ self._T_com_object
@@ -152,12 +154,26 @@ class PybulletScene(SceneKit):
             maxForce=self.config.wrist_force,
         )
 
+    def _engine_object_force(self, force_world: np.ndarray) -> None:
+        self._object_force = [float(f) for f in force_world] if np.any(force_world) else None
+
+    def _engine_object_dynamics(self, mass: float, friction: float) -> None:
+        assert self.asset is not None
+        moments = self._object_moments * (mass / self.asset.mass)
+        # PyBullet multiplies the two bodies' coefficients: egbench's rule, for the hand and the table alike
+        self.client.changeDynamics(
+            self._object, -1, mass=mass, localInertiaDiagonal=moments.tolist(), lateralFriction=friction
+        )
+
     def _engine_step(self, n: int) -> None:
         for _ in range(n):
             if self.config.drive == "spring" and self._targets is not None:
                 self._drive()
             if not self.config.hand_gravity:
                 self._hold_up_hand()
+            if self._object_force is not None:  # external forces last one step
+                centre = self.client.getBasePositionAndOrientation(self._object)[0]
+                self.client.applyExternalForce(self._object, -1, self._object_force, centre, self._pb.WORLD_FRAME)
             self.client.stepSimulation()
 
     def _hold_up_hand(self) -> None:

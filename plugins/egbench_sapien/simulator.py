@@ -59,6 +59,7 @@ class SapienScene(SceneKit):
             enable_enhanced_determinism=True,
             gravity=np.array([0, 0, -9.81], np.float32),
         )
+        self._object_force: np.ndarray | None = None
         self._build_world()
 
     def _build_world(self) -> None:
@@ -82,6 +83,7 @@ class SapienScene(SceneKit):
     def _engine_load_object(self, asset: ObjectAsset) -> None:
         self._build_world()
         self._object, self._object_body = self.world.add_object(asset)
+        self._object_force = None
 
     def _engine_place_object(self, T_object_world: np.ndarray) -> None:
         self._object.set_pose(pose(T_object_world))
@@ -116,8 +118,19 @@ class SapienScene(SceneKit):
         else:  # a kinematic target holds for one physics step
             self.world.anchor.kinematic_target = pose(T_wrist_world)
 
+    def _engine_object_force(self, force_world: np.ndarray) -> None:
+        self._object_force = np.asarray(force_world, np.float32) if np.any(force_world) else None
+
+    def _engine_object_dynamics(self, mass: float, friction: float) -> None:
+        body = self._object_body
+        body.set_inertia(np.asarray(body.get_inertia()) * np.float32(mass / body.get_mass()))
+        body.set_mass(mass)
+        self.world.set_object_friction(friction)
+
     def _engine_step(self, n: int) -> None:
         for _ in range(n):
+            if self._object_force is not None:  # PhysX clears a body's forces after each step
+                self._object_body.add_force_torque(self._object_force, np.zeros(3, np.float32))
             self.scene.step()
 
     def _engine_link_poses(self, links: list[str]) -> np.ndarray:

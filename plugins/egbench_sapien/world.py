@@ -144,6 +144,13 @@ class World:
         ):
             material.static_friction = material.dynamic_friction = mu
 
+    def set_object_friction(self, object_friction: float) -> None:
+        """The materials for an object of this friction coefficient (``_set_frictions``) and its torsional patch."""
+        self._set_frictions(object_friction)
+        if self.config.torsional_friction > 0:
+            mu = pair_friction(self.gripper.spec.friction, object_friction)
+            self._object_shape.set_min_patch_radius(self.config.torsional_friction / mu)
+
     def add_object(self, asset: ObjectAsset):
         """The object's entity and rigid body: the shared hull, cooked at 10× and scaled back (PhysX's cooking
         tolerances are absolute, and at an object's size it would merge faces the other backends keep)."""
@@ -155,10 +162,8 @@ class World:
             np.full(3, 1 / _COOKING_SCALE, np.float32),
             self._object_material,
         )
-        self._set_frictions(asset.friction)
-        if self.config.torsional_friction > 0:
-            mu = pair_friction(self.gripper.spec.friction, asset.friction)
-            shape.set_min_patch_radius(self.config.torsional_friction / mu)
+        self._object_shape = shape
+        self.set_object_friction(asset.friction)
         shape.set_collision_groups([_WORLD_BIT, _WORLD_BIT | _GRIPPER_BIT, 0, 0])
         shape.set_density(asset.mass / ConvexHull(asset.hull_vertices).volume)  # mass and inertia consistent
         body.attach(shape)
