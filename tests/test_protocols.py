@@ -53,6 +53,7 @@ def _box_trial(simulator: str, preset: str, gripper, executed_by=None):
         scene.close()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset", EVERY)
 @pytest.mark.parametrize("simulator", SIMULATORS)
 def test_a_firm_parallel_jaw_grasp_passes_every_protocol(simulator, preset):
@@ -74,6 +75,7 @@ def _jaws_stopping_short(gap_m: float):
     return hand
 
 
+@pytest.mark.slow
 @pytest.mark.mujoco
 def test_a_loose_grasp_fails_the_force_tests():
     """A 0.3 N squeeze on the 100 g object with μ 0.6 holds at most 0.36 N against DexGraspBench's 1 N: its force
@@ -127,6 +129,7 @@ def _counting_registry():
     return registry_with({"egbench.contact_generators": {"counting": "counting_plugins:CountingGenerator"}})
 
 
+@pytest.mark.slow
 @pytest.mark.mujoco
 def test_a_list_of_protocols_plans_once_and_gives_one_row_per_protocol(tmp_path, monkeypatch):
     """Two objects × one trial under three protocols: two ``propose`` calls, six rows, and each protocol's row is the

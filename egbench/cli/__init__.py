@@ -158,11 +158,12 @@ def validate(suite: Annotated[Path, typer.Argument(help="suite YAML file")]) -> 
     loaded = load_suite(suite)
     specs = expand(loaded, Registry.default())
     s = loaded.suite
+    plans = len(s.simulators) * len(s.grippers) * len(s.generators) * len(s.ik_solvers) * len(s.protocols)
+    protocols = f" × {len(s.protocols)} protocols" if len(s.protocols) > 1 else ""
     typer.echo(
         f"{suite}: ok, {len(specs)} trials ({len(s.simulators)} simulators × {len(s.grippers)} grippers × "
         f"{len(s.generators)} generators × {len(s.ik_solvers)} IK solvers × "
-        f"{len(specs) // max(1, len(s.simulators) * len(s.grippers) * len(s.generators) * len(s.ik_solvers))} "
-        f"object trials)"
+        f"{len(specs) // max(1, plans)} object trials{protocols})"
     )
 
 

@@ -54,6 +54,13 @@ def trial_result(
             object_lift_m=outcome.object_lift_m,
             sim_steps=outcome.sim_steps,
         )
+        # the other benchmarks' judges (issue 18); absent for protocols without them, so older rows read the same
+        if outcome.force_moved_m is not None:
+            details["force_moved_m"] = outcome.force_moved_m
+            details["force_turned_deg"] = float(np.rad2deg(outcome.force_turned_rad or 0.0))
+        if outcome.lift_pose_error is not None:
+            details["lift_pose_error_m"] = outcome.lift_pose_error[0]
+            details["lift_pose_error_deg"] = float(np.rad2deg(outcome.lift_pose_error[1]))
     plan = result.get("plan")
     if plan is not None:
         details["residual_per_finger_mm"] = (plan.residual_per_finger * 1000).tolist()
