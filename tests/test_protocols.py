@@ -135,13 +135,14 @@ def test_a_list_of_protocols_plans_once_and_gives_one_row_per_protocol(tmp_path,
     """Two objects × one trial under three protocols: two ``propose`` calls, six rows, and each protocol's row is the
     row that protocol gives run alone (same trial id, same outcome)."""
     from conftest import write_suite
-    from counting_plugins import CountingGenerator
 
     from egbench.config.suite import load_suite
     from egbench.results.runner import run_suite
     from egbench.results.store import ResultStore
 
     monkeypatch.syspath_prepend(str(HERE / "plugins_for_tests"))
+    from counting_plugins import CountingGenerator
+
     registry = _counting_registry()
     fields = {"generators": ["counting"], "trials_per_object": 1, "object_sets": [{"name": "primitives", "count": 2}]}
     CountingGenerator.CALLS = 0
