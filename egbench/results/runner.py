@@ -13,7 +13,7 @@ import signal
 import threading
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import egbench
 from egbench.config.presets import resolve_protocol
@@ -24,7 +24,7 @@ from egbench.results.fingerprint import Fingerprints, changes
 from egbench.results.outcome import crashed_result, error_result, timeout_result
 from egbench.results.report import META_CONFIGURATIONS, META_PLUGIN_FINGERPRINTS, config_hash, configuration
 from egbench.results.store import ResultStore
-from egbench.results.workers import WorkerContext, worker_init, worker_run
+from egbench.results.workers import WorkerContext, plan_groups, worker_init, worker_run
 from egbench.trial.types import TrialResult, TrialSpec
 
 EXECUTORS = ("local", "ray")
@@ -122,61 +122,67 @@ def run_in_process(
     stored as ``error:timeout`` and the scenes it may have left half-stepped are rebuilt."""
     context = WorkerContext(registry)
     try:
-        for spec in specs:
+        for group in plan_groups(list(specs)):
             try:
-                with wall_clock_limit(timeout_s):
-                    result = context.run(spec, out_dir, record)
+                with wall_clock_limit(timeout_s * len(group)):
+                    results = context.run_group(group, out_dir, record)
             except TrialTimedOut:
                 context.close()
                 context = WorkerContext(registry)
-                result = timeout_result(spec, timeout_s)
-            finished(result)
+                results = [timeout_result(spec, timeout_s) for spec in group]
+            for result in results:
+                finished(result)
     finally:
         context.close()
 
 
-def _pool_result(spec: TrialSpec, future: cf.Future, timeout_s: float) -> TrialResult:
-    """A finished pool task as a result: the trial's own, or the error that ended it."""
+def _pool_results(group: list[TrialSpec], future: cf.Future, timeout_s: float) -> list[TrialResult]:
+    """A finished pool task of one plan group as its results: the trials' own, or the error that ended them."""
     from pebble import ProcessExpired
 
     try:
-        return future.result()
+        results = future.result()
+        return results if isinstance(results, list) else [results]
     except ProcessExpired as exc:  # the worker died under this trial (segfault, OOM killer, kill -9)
-        return crashed_result(spec, exc.exitcode)
+        return [crashed_result(spec, exc.exitcode) for spec in group]
     except TimeoutError:  # pebble stopped the worker
-        return timeout_result(spec, timeout_s)
+        return [timeout_result(spec, timeout_s) for spec in group]
     except Exception as exc:  # the pool itself failed (a worker's initializer, a broken channel)
-        return error_result(spec, exc)
+        return [error_result(spec, exc) for spec in group]
 
 
-def scene_groups(specs: Iterable[TrialSpec]) -> list[list[TrialSpec]]:
-    """Runs of consecutive trials that share a scene (simulator, arm, gripper, object): a worker builds it once."""
-    groups: list[list[TrialSpec]] = []
-    for spec in specs:
-        if groups and _scene_key(groups[-1][0]) == _scene_key(spec):
-            groups[-1].append(spec)
+Task = TypeVar("Task", TrialSpec, list[TrialSpec])  # one trial, or the trials of one plan (run_group)
+
+
+def scene_groups(tasks: Iterable[Task]) -> list[list[Task]]:
+    """Runs of consecutive tasks that share a scene (simulator, arm, gripper, object): a worker builds it once."""
+    groups: list[list[Task]] = []
+    for task in tasks:
+        if groups and _scene_key(groups[-1][0]) == _scene_key(task):
+            groups[-1].append(task)
         else:
-            groups.append([spec])
+            groups.append([task])
     return groups
 
 
-def _scene_key(spec: TrialSpec) -> tuple:
+def _scene_key(task: TrialSpec | list[TrialSpec]) -> tuple:
+    spec = task[0] if isinstance(task, list) else task
     return (spec.simulator, spec.arm, spec.gripper, spec.object_set, spec.object_name)
 
 
 AHEAD = 2  # trials handed to each worker before it asks for more, so it never waits for the next one
 
 
-class SceneDispatch:
-    """Which trial each of ``lanes`` workers runs next: whole scene groups (``scene_groups``) in suite order, so
-    two workers never build the same scene for trials one of them could run on it; a worker that finds no group
-    left takes the last waiting trial of the worker with the most waiting, so none idles while trials wait."""
+class SceneDispatch(Generic[Task]):
+    """Which task each of ``lanes`` workers runs next: whole scene groups (``scene_groups``) in suite order, so
+    two workers never build the same scene for tasks one of them could run on it; a worker that finds no group
+    left takes the last waiting task of the worker with the most waiting, so none idles while tasks wait."""
 
-    def __init__(self, specs: Iterable[TrialSpec], lanes: int):
-        self.groups = collections.deque(scene_groups(specs))
-        self.waiting: list[collections.deque[TrialSpec]] = [collections.deque() for _ in range(lanes)]
+    def __init__(self, tasks: Iterable[Task], lanes: int):
+        self.groups = collections.deque(scene_groups(tasks))
+        self.waiting: list[collections.deque[Task]] = [collections.deque() for _ in range(lanes)]
 
-    def next(self, lane: int) -> TrialSpec | None:
+    def next(self, lane: int) -> Task | None:
         if not self.waiting[lane]:
             if self.groups:
                 self.waiting[lane].extend(self.groups.popleft())
@@ -194,10 +200,11 @@ def run_in_pool(
     """Run trials in ``workers`` processes that die with this one; a worker that dies or runs a trial past
     ``timeout_s`` costs that trial only (pebble replaces the worker). Ctrl-C stops the workers and goes on.
 
-    Each worker is its own one-process pool, fed by ``SceneDispatch``."""
+    Each worker is its own one-process pool, fed by ``SceneDispatch`` with plan groups (``plan_groups``: the
+    trials that execute one plan under several protocols), each one task."""
     from pebble import ProcessPool
 
-    specs = list(specs)
+    tasks = plan_groups(list(specs))
     lanes = [
         ProcessPool(
             max_workers=1,
@@ -205,16 +212,17 @@ def run_in_pool(
             initargs=(os.getpid(),),
             context=multiprocessing.get_context("spawn"),
         )
-        for _ in range(max(1, min(workers, len(specs))))
+        for _ in range(max(1, min(workers, len(tasks))))
     ]
-    dispatch = SceneDispatch(specs, len(lanes))
-    running: dict[cf.Future, tuple[int, TrialSpec]] = {}
+    dispatch = SceneDispatch(tasks, len(lanes))
+    running: dict[cf.Future, tuple[int, list[TrialSpec]]] = {}
     in_lane = [0] * len(lanes)
 
     def refill(lane: int) -> None:
-        while in_lane[lane] < AHEAD and (spec := dispatch.next(lane)) is not None:
-            args = (spec.canonical_json(), str(out_dir), record)
-            running[lanes[lane].schedule(worker_run, args=args, timeout=timeout_s)] = (lane, spec)
+        while in_lane[lane] < AHEAD and (group := dispatch.next(lane)) is not None:
+            task = [s.canonical_json() for s in group] if len(group) > 1 else group[0].canonical_json()
+            args = (task, str(out_dir), record)
+            running[lanes[lane].schedule(worker_run, args=args, timeout=timeout_s * len(group))] = (lane, group)
             in_lane[lane] += 1
 
     try:
@@ -224,9 +232,10 @@ def run_in_pool(
             # woken up each second: a signal that reached another thread is handled here without waiting for a trial
             done, _ = cf.wait(list(running), timeout=1.0, return_when=cf.FIRST_COMPLETED)
             for future in done:
-                lane, spec = running.pop(future)
+                lane, group = running.pop(future)
                 in_lane[lane] -= 1
-                finished(_pool_result(spec, future, timeout_s))
+                for result in _pool_results(group, future, timeout_s):
+                    finished(result)
                 refill(lane)
     finally:
         for pool in lanes:
@@ -326,7 +335,7 @@ def run_suite(
         todo = todo[:limit]
     if on_start:
         on_start(summary.skipped + len(todo), summary.skipped)
-    timeout_s = resolve_protocol(loaded.suite.protocol, loaded.suite.overrides).trial_timeout_s
+    timeout_s = resolve_protocol(loaded.suite.protocols[0], loaded.suite.overrides).trial_timeout_s
 
     def finished(result: TrialResult) -> None:
         result.plugins = fingerprints.of(result.spec)
