@@ -101,3 +101,35 @@ def test_matched_finger_assignment_aligns_neighbours_rows_not_neighbours_times_n
     fast = list(AnalyticIKSolver(AnalyticConfig(assignment="matching")).solve_many(gripper, sets, cloud))
     # what the exhaustive search reaches, the matching reaches too (on these symmetric sets)
     assert [p.reachable for p in fast] == [p.reachable for p in default] and any(p.reachable for p in fast)
+
+
+@pytest.mark.parametrize("name", ["four_finger", "barrett_bh8_280"])
+def test_tip_plane_palm_point_aligns_a_rows_own_fingertips_exactly(name):
+    """Contacts at a workspace row's own fingertips, moved rigidly: with ``palm_point: tip_plane`` the row aligns
+    back onto them (its fingertip plane laid on theirs, palm side out); with ``palm``, which pulls the approach axis
+    onto the contacts' plane normal, a four-finger hand whose thumb opposes three fingers misses by centimetres."""
+    from scipy.spatial.transform import Rotation
+
+    from egbench.grasp.planning import PlanSettings
+    from egbench.grasp.reach import _aligned
+    from egbench.hands.workspace import workspace_index
+
+    gripper = _gripper(name)
+    index = workspace_index(gripper)
+    rng = np.random.default_rng(0)
+    rows = rng.choice(len(index.tips_palm), size=32, replace=False)
+    fits: dict[str, list[float]] = {"palm": [], "tip_plane": []}
+    for row in rows:
+        R, palm = Rotation.random(random_state=rng).as_matrix(), rng.normal(size=3)  # the palm's pose
+        tips = index.tips_palm[row] @ R.T + palm
+        normal = np.linalg.svd(tips - tips.mean(axis=0))[2][-1]
+        n_world = normal if normal @ (palm - tips.mean(axis=0)) > 0 else -normal  # out of the contacts, palm side
+        order = np.arange(gripper.n_fingers)[None]
+        for mode in fits:
+            (aligned,) = _aligned(gripper, index, tips, -tips, n_world, np.array([row]), order, 0.5, mode)
+            fits[mode].append(aligned.fit)
+    assert max(fits["tip_plane"]) < 1e-6
+    if name == "four_finger":
+        assert np.median(fits["palm"]) > 0.005
+    assert "palm_point" not in PlanSettings().model_dump()  # left out while default: trial ids stay
+    assert PlanSettings(palm_point="tip_plane").model_dump()["palm_point"] == "tip_plane"

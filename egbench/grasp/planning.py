@@ -54,7 +54,7 @@ class PlanSettings(Versioned):
     """What decides a plan and whether it is reachable; the IK solver plugins' ``Config``s extend it. Fields in
     ``ADDED`` are dumped only when set (a suite without them keeps its trial ids)."""
 
-    ADDED: ClassVar[tuple[str, ...]] = ("rigid_candidates", "batched", "assignment")
+    ADDED: ClassVar[tuple[str, ...]] = ("rigid_candidates", "batched", "assignment", "palm_point")
     model_config = ConfigDict(extra="forbid", frozen=True)
     workspace_rows: int = Field(4096, ge=16)
     neighbours: int = Field(24, ge=1, description="workspace rows aligned per finger assignment")
@@ -79,6 +79,12 @@ class PlanSettings(Versioned):
         description="how contacts are assigned to fingers: 'permutations' tries all N! ('neighbours' rows each); "
         "'matching' takes the 'neighbours' rows nearest in sorted signature, each with the one assignment a "
         "linear-sum matching of per-finger distance profiles gives (grows as N³, not N!; its plans can differ)",
+    )
+    palm_point: Literal["palm", "tip_plane"] = Field(
+        "palm",
+        description="the rigid alignment's virtual palm point (egbench.grasp.reach.align_to_workspace): 'palm' pulls "
+        "the approach axis onto the contact plane's normal; 'tip_plane' lays the row's own fingertip plane on the "
+        "contacts' plane (hands whose fingertips do not lie across the approach, e.g. four_finger, fit ~2x closer)",
     )
     batched: bool = Field(
         False,
@@ -249,7 +255,14 @@ class WristPlanner:
         index = workspace_index(gripper, cfg.workspace_rows)
         k = cfg.neighbours if neighbours is None else min(neighbours, cfg.neighbours)
         aligned = align_to_workspace(
-            gripper, index, contacts.points, contacts.normals, n_world, k, assignment=cfg.assignment
+            gripper,
+            index,
+            contacts.points,
+            contacts.normals,
+            n_world,
+            k,
+            assignment=cfg.assignment,
+            palm_point=cfg.palm_point,
         )
         fit = np.array([c.fit for c in aligned])
         rows = np.array([c.row for c in aligned])
@@ -312,7 +325,14 @@ class WristPlanner:
         cfg = self.config
         index = workspace_index(gripper, cfg.workspace_rows)
         candidates = align_to_workspace(
-            gripper, index, contacts.points, contacts.normals, n_world, cfg.neighbours, assignment=cfg.assignment
+            gripper,
+            index,
+            contacts.points,
+            contacts.normals,
+            n_world,
+            cfg.neighbours,
+            assignment=cfg.assignment,
+            palm_point=cfg.palm_point,
         )
         # The clearance of every candidate in one batched pass (the same rule as ``penalty``, per candidate).
         penalties = hand_clearance_penalties(

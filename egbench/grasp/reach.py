@@ -61,6 +61,7 @@ def align_to_workspace(
     neighbours: int,
     palm_weight: float = PALM_WEIGHT,
     assignment: str = "permutations",
+    palm_point: str = "palm",
 ) -> list[Alignment]:
     """Workspace rows aligned to the contacts by Kabsch with a virtual palm point on the contact-plane normal (which
     also fixes the free rotation of two-finger sets), weighted ``palm_weight`` against each fingertip's 1.
@@ -68,21 +69,30 @@ def align_to_workspace(
     ``assignment``: ``permutations``: for every assignment of contacts to fingers (N! of them), the ``neighbours``
     rows nearest in signature; ``matching``: the ``neighbours`` rows nearest in sorted signature (whatever the
     assignment), each with the one assignment that matches every finger's distances to the others with a contact's
-    (a linear-sum assignment, O(N³) per row): ``neighbours`` candidates in all, not ``neighbours`` × N!."""
+    (a linear-sum assignment, O(N³) per row): ``neighbours`` candidates in all, not ``neighbours`` × N!.
+
+    ``palm_point``: where the virtual point sits in the row. ``palm``: the palm origin, its goal the contacts' mean
+    plus the tips' height along the approach axis on the plane normal (the approach is pulled onto the contact
+    plane's normal, also where the row's own fingertips do not lie in a plane across the approach: a four-finger
+    hand's thumb opposing three fingers fits no closer than ~1 cm then). ``tip_plane``: on the normal of the row's
+    own fingertip plane (for N ≥ 3), through the tips' centroid, as far from it as the palm, the goal as far out on
+    the contacts' plane normal: the row's fingertip plane is laid on the contacts' plane, palm side out."""
     tips = index.tips_palm
     k = min(neighbours, len(tips))
     if assignment == "matching":
         _, rows = index.sorted_tree.query(np.sort(index.signature(points)), k=k)
         rows = np.atleast_1d(rows)
         orders = [matched_order(tips[r], points) for r in rows]
-        return _aligned(gripper, index, points, outward_normals, n_world, rows, np.array(orders), palm_weight)
+        return _aligned(
+            gripper, index, points, outward_normals, n_world, rows, np.array(orders), palm_weight, palm_point
+        )
     out = []
     for perm in itertools.permutations(range(gripper.n_fingers)):
         target = points[list(perm)]
         _, rows = index.tree.query(index.signature(target), k=k)
         rows = np.atleast_1d(rows)
         orders = np.broadcast_to(np.array(perm), (len(rows), len(perm)))
-        out += _aligned(gripper, index, points, outward_normals, n_world, rows, orders, palm_weight)
+        out += _aligned(gripper, index, points, outward_normals, n_world, rows, orders, palm_weight, palm_point)
     return out
 
 
@@ -102,14 +112,24 @@ def matched_order(tips: np.ndarray, points: np.ndarray) -> list[int]:
     return order.tolist()
 
 
-def _aligned(gripper, index, points, outward_normals, n_world, rows, orders, palm_weight) -> list[Alignment]:
+def _aligned(
+    gripper, index, points, outward_normals, n_world, rows, orders, palm_weight, palm_point="palm"
+) -> list[Alignment]:
     """Rows (K,) aligned each to the contacts in its order (K, N), as ``align_to_workspace`` describes."""
     tips, pads = index.tips_palm, index.pads_palm
     n = gripper.n_fingers
     weights = np.r_[np.ones(n), palm_weight]
     target, outward = points[orders], outward_normals[orders]  # (K, N, 3)
     heights = tips[rows].mean(axis=1) @ gripper.approach_palm
-    source = np.concatenate([tips[rows], np.zeros((len(rows), 1, 3))], axis=1)
+    virtual = np.zeros((len(rows), 3))
+    if palm_point == "tip_plane" and n >= 3:
+        centroid = tips[rows].mean(axis=1)
+        normal = np.linalg.svd(tips[rows] - centroid[:, None])[2][:, -1]  # (K, 3) the row's fingertip plane
+        heights = -np.sum(centroid * normal, axis=1)  # the palm origin's distance from that plane
+        normal = normal * np.where(heights < 0, -1.0, 1.0)[:, None]  # towards the palm
+        heights = np.abs(heights)
+        virtual = centroid + heights[:, None] * normal
+    source = np.concatenate([tips[rows], virtual[:, None]], axis=1)
     palm_goal = target.mean(axis=1) + heights[:, None] * n_world
     goal = np.concatenate([target, palm_goal[:, None]], axis=1)
     T = kabsch(source, goal, weights)
