@@ -58,9 +58,13 @@ class LabelSettings(_Strict):
         description="workspace rows aligned per finger assignment (at most plan.neighbours: a subset of the IK's)",
     )
     plan: PlanSettings = Field(
-        PlanSettings(rigid_candidates=True),
+        PlanSettings(rigid_candidates=True, table_clearance=0.0, approach_clearance=0.005),
         description="the IK's wrist planner the labels accept with (egbench.grasp.planning): the same alignment, "
-        "clearance and pad rules; `egbench data validate` runs the analytic IK with these settings",
+        "clearance and pad rules; `egbench data validate` runs the analytic IK with these settings. The hand, as "
+        "planned and as opened for the approach, clears the table (table_clearance 0, not the planner's default "
+        "-1 cm: a finger planned into the table is stopped by it, and its grasp fails as no_contact), and every "
+        "fingertip opened for the approach stands 5 mm back from its contact (approach_clearance: a finger planned "
+        "at its open stop pushes the object away while the hand approaches)",
     )
     audit: int = Field(48, ge=0, description="uniformly drawn candidates scored fully: negatives and statistics")
     mu_sweep: list[float] = Field(list(MUS), min_length=1, description="μ values of the force-closure sweep (audit)")

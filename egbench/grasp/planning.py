@@ -54,7 +54,7 @@ class PlanSettings(Versioned):
     """What decides a plan and whether it is reachable; the IK solver plugins' ``Config``s extend it. Fields in
     ``ADDED`` are dumped only when set (a suite without them keeps its trial ids)."""
 
-    ADDED: ClassVar[tuple[str, ...]] = ("rigid_candidates", "batched", "assignment", "palm_point")
+    ADDED: ClassVar[tuple[str, ...]] = ("rigid_candidates", "batched", "assignment", "palm_point", "approach_clearance")
     model_config = ConfigDict(extra="forbid", frozen=True)
     workspace_rows: int = Field(4096, ge=16)
     neighbours: int = Field(24, ge=1, description="workspace rows aligned per finger assignment")
@@ -63,6 +63,13 @@ class PlanSettings(Versioned):
     palm_clearance: float = Field(0.005, ge=0, description="object points must stay this far in front of the palm")
     table_clearance: float = Field(
         -0.01, description="lowest height of the hand's box corners above the table (m); below 0 fingers may brush it"
+    )
+    approach_clearance: float = Field(
+        0.0,
+        ge=0,
+        description="every fingertip, opened for the approach, stands at least this far back from its planned "
+        "position along its pad normal (m); 0: not checked. A finger planned at its open stop otherwise slides "
+        "along the surface while the hand approaches and pushes the object away",
     )
     approach_weight: float = Field(0.02, ge=0, description="pull of the approach axis onto the plane normal (m)")
     normal_weight: float = Field(0.02, ge=0, description="pull of each pad normal against the surface normal (m)")
@@ -276,7 +283,13 @@ class WristPlanner:
         for start in range(0, len(hopeful), 16):
             batch = hopeful[start : start + 16]
             penalty = hand_clearance_penalties(
-                gripper, T[batch], object_points, index.actuators[rows[batch]], cfg.palm_clearance, cfg.table_clearance
+                gripper,
+                T[batch],
+                object_points,
+                index.actuators[rows[batch]],
+                cfg.palm_clearance,
+                cfg.table_clearance,
+                cfg.approach_clearance,
             )
             if np.any(penalty == 0):
                 chosen = int(batch[np.flatnonzero(penalty == 0)[0]])
@@ -302,7 +315,13 @@ class WristPlanner:
         residual = np.linalg.norm(predicted - target, axis=1)
         misaligned = float(not pads_face(pads_palm[0] @ T_palm_world[:3, :3].T, outward, cfg.max_pad_angle_deg))
         penalty = misaligned + hand_clearance_penalty(
-            gripper, T_palm_world, object_points, actuators, cfg.palm_clearance, cfg.table_clearance
+            gripper,
+            T_palm_world,
+            object_points,
+            actuators,
+            cfg.palm_clearance,
+            cfg.table_clearance,
+            cfg.approach_clearance,
         )
         return Candidate(order, row, T_palm_world, actuators, predicted, residual, penalty)
 
@@ -342,6 +361,7 @@ class WristPlanner:
             index.actuators[np.array([c.row for c in candidates])],
             cfg.palm_clearance,
             cfg.table_clearance,
+            cfg.approach_clearance,
         )
         aligned = [
             (float(c.fit + cfg.normal_weight * c.misfit) + float(p), c.order, c.row, c.T_palm_world)
@@ -355,5 +375,11 @@ class WristPlanner:
         would reach into the table, or the approach comes from below."""
         cfg = self.config
         return hand_clearance_penalty(
-            gripper, T_palm_world, cloud.points, actuators, cfg.palm_clearance, cfg.table_clearance
+            gripper,
+            T_palm_world,
+            cloud.points,
+            actuators,
+            cfg.palm_clearance,
+            cfg.table_clearance,
+            cfg.approach_clearance,
         )

@@ -145,8 +145,11 @@ def hand_clearance_penalty(
 ) -> float:
     """0 when the hand is clear; else one per violation: the palm would sit in the object (an object point less than
     ``palm_clearance`` in front of it), the hand's collision shapes (as planned and as opened for the approach)
-    would reach below ``table_clearance``, or the approach comes from below. ``clearances``: (palm_clearance,
-    table_clearance), as ``hand_clearance_penalties`` of one plan."""
+    would reach below ``table_clearance``, the approach comes from below, or (with ``approach_clearance`` > 0) a
+    fingertip opened for the approach stands less than ``approach_clearance`` back from where it is planned, along
+    its pad normal: a finger planned at its open stop slides along the surface during the approach and pushes the
+    object. ``clearances``: (palm_clearance, table_clearance[, approach_clearance]), as ``hand_clearance_penalties``
+    of one plan."""
     return float(hand_clearance_penalties(gripper, T_palm_world[None], object_points, actuators[None], *clearances)[0])
 
 
@@ -157,6 +160,7 @@ def hand_clearance_penalties(
     actuators: np.ndarray,
     palm_clearance: float,
     table_clearance: float,
+    approach_clearance: float = 0.0,
 ) -> np.ndarray:
     """``hand_clearance_penalty`` of K plans at once: palm poses (K, 4, 4), actuators (K, A) → (K,)."""
     R, t = T_palm_world[:, :3, :3], T_palm_world[:, :3, 3]
@@ -164,7 +168,13 @@ def hand_clearance_penalties(
     depth = np.einsum("pj,kj->kp", object_points, approach) - np.sum(t * approach, axis=1)[:, None]
     in_object = np.any(depth < palm_clearance, axis=1) if len(object_points) else np.zeros(len(R), bool)
     K = len(R)
-    corners = gripper.collision_points_palm(np.concatenate([actuators, gripper.pregrasp_actuators(actuators)]))
+    opened = gripper.pregrasp_actuators(actuators)
+    corners = gripper.collision_points_palm(np.concatenate([actuators, opened]))
     corners = corners.reshape(2, K, -1, 3).transpose(1, 0, 2, 3).reshape(K, -1, 3)
     lowest = np.einsum("kcj,kj->kc", corners, R[:, 2]).min(axis=1) + t[:, 2]
-    return in_object.astype(float) + (lowest < table_clearance) + (approach[:, 2] > 0.2)
+    penalty = in_object.astype(float) + (lowest < table_clearance) + (approach[:, 2] > 0.2)
+    if approach_clearance > 0:
+        tips, pads = gripper.fingertip_frames_palm(actuators)
+        backed_off = -np.sum((gripper.fingertips_palm(opened) - tips) * pads, axis=-1)  # (K, N), palm frame
+        penalty = penalty + (backed_off.min(axis=1) < approach_clearance)
+    return penalty
