@@ -94,6 +94,11 @@ def test_positives_meet_every_criterion_recomputed_independently(dataset, regist
                 assert ((cloud - T[:3, 3]) @ approach).min() >= labels.plan.palm_clearance - 1e-5
             corners = gripper.collision_points_palm(workspace.actuators[row][None])
             assert (corners @ T[2, :3]).min() + T[2, 3] >= labels.plan.table_clearance - 1e-5
+            # Each fingertip, opened for the approach, stands back from its contact along its pad normal.
+            a = workspace.actuators[row]
+            opened = gripper.fingertips_palm(gripper.pregrasp_actuators(a)[None])[0]
+            backed_off = -np.sum((opened - workspace.tips_palm[row]) * workspace.pads_palm[row], axis=1)
+            assert backed_off.min() >= labels.plan.approach_clearance - 1e-5
             pads = workspace.pads_palm[row] @ T[:3, :3].T
             assert np.all(-np.sum(pads * n, axis=1) >= -1e-5)  # every pad faces the surface it pushes
         # Negatives: the audit's non-positives really fail a criterion.

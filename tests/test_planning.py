@@ -133,3 +133,21 @@ def test_tip_plane_palm_point_aligns_a_rows_own_fingertips_exactly(name):
         assert np.median(fits["palm"]) > 0.005
     assert "palm_point" not in PlanSettings().model_dump()  # left out while default: trial ids stay
     assert PlanSettings(palm_point="tip_plane").model_dump()["palm_point"] == "tip_plane"
+
+
+def test_approach_clearance_refuses_a_finger_planned_at_its_open_stop():
+    """A Robotiq finger planned at its open stop (0.2 rad) cannot open for the approach: its pad would slide along
+    the surface and push the object (what the MuJoCo validation saw as collision_on_approach). With
+    ``approach_clearance`` the plan is a violation; 0.06 rad from the stop is enough for 5 mm; 0 checks nothing."""
+    from egbench.grasp.planning import PlanSettings
+    from egbench.grasp.reach import hand_clearance_penalties
+
+    gripper = _gripper("robotiq_3f")
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # approach straight down, well above the table
+    T[2, 3] = 0.5
+    actuators = np.array([[-0.17, 0.2, 0.6, 0.6], [-0.17, 0.26, 0.6, 0.6], [-0.17, 0.6, 0.6, 0.6]])
+    poses, none = np.stack([T] * 3), np.zeros((0, 3))
+    assert hand_clearance_penalties(gripper, poses, none, actuators, 0.005, 0.0).tolist() == [0, 0, 0]
+    assert hand_clearance_penalties(gripper, poses, none, actuators, 0.005, 0.0, 0.005).tolist() == [1, 0, 0]
+    assert "approach_clearance" not in PlanSettings().model_dump()  # left out while off: trial ids stay
