@@ -101,3 +101,53 @@ def test_matched_finger_assignment_aligns_neighbours_rows_not_neighbours_times_n
     fast = list(AnalyticIKSolver(AnalyticConfig(assignment="matching")).solve_many(gripper, sets, cloud))
     # what the exhaustive search reaches, the matching reaches too (on these symmetric sets)
     assert [p.reachable for p in fast] == [p.reachable for p in default] and any(p.reachable for p in fast)
+
+
+@pytest.mark.parametrize("name", ["four_finger", "barrett_bh8_280"])
+def test_tip_plane_palm_point_aligns_a_rows_own_fingertips_exactly(name):
+    """Contacts at a workspace row's own fingertips, moved rigidly: with ``palm_point: tip_plane`` the row aligns
+    back onto them (its fingertip plane laid on theirs, palm side out); with ``palm``, which pulls the approach axis
+    onto the contacts' plane normal, a four-finger hand whose thumb opposes three fingers misses by centimetres."""
+    from scipy.spatial.transform import Rotation
+
+    from egbench.grasp.planning import PlanSettings
+    from egbench.grasp.reach import _aligned
+    from egbench.hands.workspace import workspace_index
+
+    gripper = _gripper(name)
+    index = workspace_index(gripper)
+    rng = np.random.default_rng(0)
+    rows = rng.choice(len(index.tips_palm), size=32, replace=False)
+    fits: dict[str, list[float]] = {"palm": [], "tip_plane": []}
+    for row in rows:
+        R, palm = Rotation.random(random_state=rng).as_matrix(), rng.normal(size=3)  # the palm's pose
+        tips = index.tips_palm[row] @ R.T + palm
+        normal = np.linalg.svd(tips - tips.mean(axis=0))[2][-1]
+        n_world = normal if normal @ (palm - tips.mean(axis=0)) > 0 else -normal  # out of the contacts, palm side
+        order = np.arange(gripper.n_fingers)[None]
+        for mode in fits:
+            (aligned,) = _aligned(gripper, index, tips, -tips, n_world, np.array([row]), order, 0.5, mode)
+            fits[mode].append(aligned.fit)
+    assert max(fits["tip_plane"]) < 1e-6
+    if name == "four_finger":
+        assert np.median(fits["palm"]) > 0.005
+    assert "palm_point" not in PlanSettings().model_dump()  # left out while default: trial ids stay
+    assert PlanSettings(palm_point="tip_plane").model_dump()["palm_point"] == "tip_plane"
+
+
+def test_approach_clearance_refuses_a_finger_planned_at_its_open_stop():
+    """A Robotiq finger planned at its open stop (0.2 rad) cannot open for the approach: its pad would slide along
+    the surface and push the object (what the MuJoCo validation saw as collision_on_approach). With
+    ``approach_clearance`` the plan is a violation; 0.06 rad from the stop is enough for 5 mm; 0 checks nothing."""
+    from egbench.grasp.planning import PlanSettings
+    from egbench.grasp.reach import hand_clearance_penalties
+
+    gripper = _gripper("robotiq_3f")
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # approach straight down, well above the table
+    T[2, 3] = 0.5
+    actuators = np.array([[-0.17, 0.2, 0.6, 0.6], [-0.17, 0.26, 0.6, 0.6], [-0.17, 0.6, 0.6, 0.6]])
+    poses, none = np.stack([T] * 3), np.zeros((0, 3))
+    assert hand_clearance_penalties(gripper, poses, none, actuators, 0.005, 0.0).tolist() == [0, 0, 0]
+    assert hand_clearance_penalties(gripper, poses, none, actuators, 0.005, 0.0, 0.005).tolist() == [1, 0, 0]
+    assert "approach_clearance" not in PlanSettings().model_dump()  # left out while off: trial ids stay
