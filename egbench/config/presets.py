@@ -23,6 +23,19 @@ Phase = Literal["approach", "close", "squeeze", "lift", "hold", "force_test"]
 DEFAULT_PHASES: tuple[str, ...] = ("approach", "close", "squeeze", "lift", "hold")
 ALL_PHASES: tuple[str, ...] = (*DEFAULT_PHASES, "force_test")
 EXECUTION_PHYSICS = ("object_gravity", "object_load_accel", "execution_mass", "execution_density", "execution_friction")
+# The phases, judge and force test of a protocol (issue 18's presets): added after v2, and execution-only.
+EXECUTION_PHASES = (
+    "phases",
+    "judge",
+    "lift_hold_s",
+    "force_accel",
+    "force_directions",
+    "force_s",
+    "force_regrasp",
+    "force_check",
+    "pose_tolerance_m",
+    "pose_tolerance_deg",
+)
 
 
 class CameraSettings(BaseModel):
@@ -50,16 +63,7 @@ class ProtocolSettings(Versioned):
         "object_mass",
         "ik_error",
         *EXECUTION_PHYSICS,
-        "phases",
-        "judge",
-        "lift_hold_s",
-        "force_accel",
-        "force_directions",
-        "force_s",
-        "force_regrasp",
-        "force_check",
-        "pose_tolerance_m",
-        "pose_tolerance_deg",
+        *EXECUTION_PHASES,
     )
     model_config = _FINITE
     name: str = "efficientgrasp-v1"
@@ -279,16 +283,7 @@ EXECUTION = frozenset(
         "collision_rule",
         "ik_error",
         *EXECUTION_PHYSICS,
-        "phases",
-        "judge",
-        "lift_hold_s",
-        "force_accel",
-        "force_directions",
-        "force_s",
-        "force_regrasp",
-        "force_check",
-        "pose_tolerance_m",
-        "pose_tolerance_deg",
+        *EXECUTION_PHASES,
     }
 )
 
