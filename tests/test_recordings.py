@@ -9,7 +9,6 @@ import itertools
 import json
 import os
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -131,12 +130,10 @@ def _unexecuted(run) -> tuple[dict, Rrd]:
     pytest.fail(f"the suite no longer gives an ik_unreachable trial: {[r['failure'] for r in rows.values()]}")
 
 
-def test_every_recording_passes_rerun_rrd_verify(run):
+def test_every_recording_passes_rerun_rrd_verify(run, rerun_cli):
     out, rows, _ = run
-    rerun = shutil.which("rerun")
-    assert rerun, "the rerun CLI comes with rerun-sdk"
     paths = [str(out / r["recording"]) for r in rows.values()]
-    verify = subprocess.run([rerun, "rrd", "verify", *paths], capture_output=True, text=True, timeout=120)
+    verify = subprocess.run([rerun_cli, "rrd", "verify", *paths], capture_output=True, text=True, timeout=120)
     assert verify.returncode == 0, verify.stderr
 
 
