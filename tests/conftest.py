@@ -107,6 +107,14 @@ def egbench_command(*args: object) -> list[str]:
     return [*EGBENCH_CLI, *map(str, args)]
 
 
+def sigint_as_in_a_terminal() -> None:
+    """A ``preexec_fn``: SIGINT at its default in the child, as a terminal's foreground job has it. Tests started in
+    the background (``nohup pytest … &``) pass SIGINT on as ignored, and Python then never raises KeyboardInterrupt."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def write_suite(path: Path, **fields) -> Path:
     """A small valid suite, with fields overridden, as YAML."""
     import yaml

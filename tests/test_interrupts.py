@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import EGBENCH_CLI, write_suite
+from conftest import EGBENCH_CLI, sigint_as_in_a_terminal, write_suite
 
 pytestmark = [pytest.mark.mujoco, pytest.mark.slow]
 
@@ -61,7 +61,9 @@ def _start(tmp_path: Path, **suite_fields) -> tuple[subprocess.Popen, Path]:
     out = tmp_path / "out"
     cmd = [*CLI, "run", str(suite), "--out", str(out), "--no-record", "--workers", "2"]
     log = (tmp_path / "log.txt").open("w")
-    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    proc = subprocess.Popen(
+        cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=sigint_as_in_a_terminal
+    )
     log.close()
     return proc, out
 
@@ -173,7 +175,9 @@ def test_kill_9_of_data_generate_leaves_no_worker_and_the_rerun_loses_or_repeats
     out = tmp_path / "data"
     cmd = [*CLI, "data", "generate", "--spec", str(path), "--out", str(out), "--workers", "2"]
     with (tmp_path / "log.txt").open("w") as log:
-        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        proc = subprocess.Popen(
+            cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=sigint_as_in_a_terminal
+        )
     _wait_for(proc, lambda: len(_shards(out)) >= 1 and len(_workers(proc.pid)) == 2, "a first shard")
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()

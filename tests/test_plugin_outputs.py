@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import egbench_command, write_suite
+from conftest import egbench_command, sigint_as_in_a_terminal, write_suite
 
 from egbench.config.suite import load_suite
 from egbench.registry import GROUPS, Registry
@@ -160,7 +160,12 @@ def test_ctrl_c_with_two_workers_does_not_wait_for_a_sleeping_propose(tmp_path):
     cmd = egbench_command("run", suite, "--out", tmp_path / "o")
     log = (tmp_path / "log.txt").open("w")
     proc = subprocess.Popen(
-        [*cmd, "--no-record", "--workers", "2"], stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True
+        [*cmd, "--no-record", "--workers", "2"],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        env=env,
+        start_new_session=True,
+        preexec_fn=sigint_as_in_a_terminal,
     )
     log.close()
     deadline = time.monotonic() + 300

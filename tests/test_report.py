@@ -8,14 +8,13 @@ import subprocess
 import sys
 
 import pytest
-from conftest import REPO, write_suite
+from conftest import REPO, egbench_command, write_suite
 
-CLI = [sys.executable, "-c", "from egbench.cli import main; main()"]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def egbench(*args, cwd=REPO):
-    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=900)
+    return subprocess.run(egbench_command(*args), capture_output=True, text=True, cwd=cwd, timeout=900)
 
 
 @pytest.fixture(scope="module")
