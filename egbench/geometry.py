@@ -89,6 +89,12 @@ def kabsch(source: np.ndarray, target: np.ndarray, weights: np.ndarray | None = 
     return T
 
 
+def pose_difference(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
+    """Distance (m) between two poses' origins and the angle (rad) of the rotation from one to the other."""
+    cos = (np.trace(T_a[:3, :3].T @ T_b[:3, :3]) - 1) / 2
+    return float(np.linalg.norm(T_b[:3, 3] - T_a[:3, 3])), float(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
 def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The smallest rotation taking unit vector a onto unit vector b."""
     a = a / np.linalg.norm(a)

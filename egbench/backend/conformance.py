@@ -21,7 +21,15 @@ from scipy.spatial.transform import Rotation
 
 from egbench.backend.physics import RULE
 from egbench.config.presets import ProtocolSettings
-from egbench.geometry import apply, axis_angle_matrices, invert, make_transform, min_jerk, rotation_between
+from egbench.geometry import (
+    apply,
+    axis_angle_matrices,
+    invert,
+    make_transform,
+    min_jerk,
+    pose_difference,
+    rotation_between,
+)
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import LOOP_TOLERANCE, Gripper
 from egbench.interfaces import Scene, Simulator
@@ -188,8 +196,8 @@ def press_pose(
 def _palm_error(scene: Scene, gripper: Gripper, T_palm_world: np.ndarray) -> tuple[float, float]:
     """How far (m) and how much turned (degrees) the scene's palm is from a wrist pose."""
     T = scene.link_poses_world()[gripper.root_link] @ gripper.T_palm_root
-    cos = (np.trace(T[:3, :3].T @ T_palm_world[:3, :3]) - 1) / 2
-    return float(np.linalg.norm(T[:3, 3] - T_palm_world[:3, 3])), float(np.degrees(np.arccos(np.clip(cos, -1, 1))))
+    distance, angle = pose_difference(T, T_palm_world)
+    return distance, float(np.degrees(angle))
 
 
 # --- the checks --------------------------------------------------------------------------------------------

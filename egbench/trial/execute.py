@@ -10,7 +10,7 @@ import numpy as np
 
 from egbench.backend.physics import object_friction_for
 from egbench.config.presets import ProtocolSettings
-from egbench.geometry import interpolate_poses, min_jerk
+from egbench.geometry import interpolate_poses, min_jerk, pose_difference
 from egbench.hands.gripper import Gripper
 from egbench.interfaces import GraspPlan, Scene
 from egbench.objects.asset import ObjectAsset
@@ -135,7 +135,8 @@ def execution_mass(asset: ObjectAsset, settings: ProtocolSettings) -> float:
 def set_execution_physics(scene: Scene, gripper: Gripper, asset: ObjectAsset, settings: ProtocolSettings) -> None:
     """The object's physics for the execution where the protocol changes it (mass, friction, gravity, a constant
     load); nothing is called for a protocol that keeps what it observed with."""
-    if settings.execution_mass is not None or settings.execution_density is not None or settings.execution_friction:
+    changed = (settings.execution_mass, settings.execution_density, settings.execution_friction)
+    if any(value is not None for value in changed):
         friction = None
         if settings.execution_friction is not None:
             friction = object_friction_for(settings.execution_friction, gripper.spec.friction)
@@ -146,13 +147,6 @@ def set_execution_physics(scene: Scene, gripper: Gripper, asset: ObjectAsset, se
 
 
 _AXES = {"+x": (0, 1.0), "-x": (0, -1.0), "+y": (1, 1.0), "-y": (1, -1.0), "+z": (2, 1.0), "-z": (2, -1.0)}
-
-
-def pose_change(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
-    """Distance (m) and rotation angle (rad) between two poses."""
-    R = T_a[:3, :3].T @ T_b[:3, :3]
-    angle = float(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)))
-    return float(np.linalg.norm(T_b[:3, 3] - T_a[:3, 3])), angle
 
 
 @dataclasses.dataclass
@@ -235,11 +229,11 @@ def _force_test(x: _Execution) -> None:
             scene.step(s.control_dt)
             x.trace.maybe_record(f"force {direction}")
             if s.force_check == "throughout":
-                d, a = pose_change(T_start, scene.object_pose())
+                d, a = pose_difference(T_start, scene.object_pose())
                 moved, turned = max(moved, d), max(turned, a)
     scene.set_object_load(base, gravity=s.object_gravity)
     if s.force_check == "end":
-        moved, turned = pose_change(T_start, scene.object_pose())
+        moved, turned = pose_difference(T_start, scene.object_pose())
     x.force_moved_m, x.force_turned_rad = moved, turned
 
 
@@ -302,7 +296,7 @@ def execute(
         first_touch_world=watch.first_touch,
         force_moved_m=x.force_moved_m,
         force_turned_rad=x.force_turned_rad,
-        lift_pose_error=pose_change(_raised(settings.lift_height) @ watch.T_obj0, scene.object_pose())
+        lift_pose_error=pose_difference(_raised(settings.lift_height) @ watch.T_obj0, scene.object_pose())
         if settings.judge == "lift_pose"
         else None,
     )
