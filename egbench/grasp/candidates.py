@@ -23,8 +23,22 @@ def candidate_tuples(
     """Indices (K, N) of up to ``count`` random N-tuples of ``points``, N the gripper's fingers: contacts at least
     ``min_separation`` apart, no wider than the fingertip workspace, and (with ``signature_tolerance``) whose
     pairwise distances match a workspace row that closely."""
-    n = gripper.n_fingers
-    idx = rng.integers(len(points), size=(count, n))
+    idx = rng.integers(len(points), size=(count, gripper.n_fingers))
+    return spannable(points, idx, gripper, min_separation, span_filter, signature_tolerance)
+
+
+def spannable(
+    points: np.ndarray,
+    idx: np.ndarray,
+    gripper: Gripper,
+    min_separation: float,
+    span_filter: bool = True,
+    signature_tolerance: float | None = None,
+) -> np.ndarray:
+    """The index tuples (K, N) of ``idx`` that the gripper could span, by ``candidate_tuples``' rules."""
+    if len(idx) == 0:
+        return idx
+    n = idx.shape[1]
     p = points[idx]
     pairwise = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
     off_diagonal = ~np.eye(n, dtype=bool)

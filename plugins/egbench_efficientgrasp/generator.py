@@ -176,9 +176,8 @@ class EfficientGraspContactGenerator:
         thinned by ``diversity``."""
         import torch
 
-        from egbench.grasp.candidates import candidate_tuples, gripper_span
+        from egbench.grasp.candidates import candidate_tuples, spannable
         from egbench.grasp.metrics import cloud_frame, gqs
-        from egbench.hands.workspace import workspace_index
 
         c = self.config
         n = gripper.n_fingers
@@ -188,16 +187,10 @@ class EfficientGraspContactGenerator:
         beam = beam[np.isfinite(beam_scores)]
         if not c.feasible or n < 2:
             return beam[: c.top_k], beam_scores[np.isfinite(beam_scores)][: c.top_k]
-        beam = beam.reshape(-1, n).astype(np.int64)
-        if len(beam):  # the random candidates pass these filters already
-            p = points[beam]
-            pairwise = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
-            keep = (pairwise[:, ~np.eye(n, dtype=bool)] >= c.min_separation).all(axis=1)
-            keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
-            beam = beam[keep]
-        if len(beam):
-            distance = workspace_index(gripper).signature_distance(points[beam], within=c.signature_tolerance)
-            beam = beam[distance <= c.signature_tolerance]
+        # the random candidates pass these filters already
+        beam = spannable(
+            points, beam.reshape(-1, n).astype(np.int64), gripper, c.min_separation, True, c.signature_tolerance
+        )
         extra = candidate_tuples(points, gripper, rng, c.candidates, c.min_separation, True, c.signature_tolerance)
         sets = np.concatenate([beam, extra.reshape(-1, n)]).astype(np.int64)
         if len(sets):
