@@ -181,16 +181,19 @@ def test_a_list_whose_protocols_plan_differently_is_refused_in_one_line(tmp_path
         load_suite(path)
 
 
+def _stored_row(protocol: str, index: int, success: bool, simulator: str = "mujoco") -> dict:
+    spec = {"protocol": {"name": protocol}, "plugin_options": {}}
+    fields = {"suite": "s", "gripper": "g", "arm": "floating", "generator": "random", "ik_solver": "analytic"}
+    fields |= {"object_set": "o", "object_name": "a", "trial_index": index, "simulator": simulator}
+    failure = None if success else "slipped"
+    fields |= {"gqs": 0.5, "ik_error_mm": 1.0, "success": success, "failure": failure}
+    return {**fields, "spec_json": json.dumps(spec), "payload_json": "{}"}
+
+
 def test_compare_puts_protocols_side_by_side():
     from egbench.results.compare import compare_backends, to_markdown
 
-    def row(protocol: str, index: int, success: bool) -> dict:
-        spec = {"protocol": {"name": protocol}, "plugin_options": {}}
-        fields = {"suite": "s", "gripper": "g", "arm": "floating", "generator": "random", "ik_solver": "analytic"}
-        fields |= {"object_set": "o", "object_name": "a", "trial_index": index, "simulator": "mujoco"}
-        failure = None if success else "slipped"
-        return {**fields, "spec_json": json.dumps(spec), "payload_json": "{}", "success": success, "failure": failure}
-
+    row = _stored_row
     rows = [row("efficientgrasp-v2", 0, True), row("dro-force-v1", 0, True)]
     rows += [row("efficientgrasp-v2", 1, True), row("dro-force-v1", 1, False)]
     comparison = compare_backends(rows, by="protocol")
@@ -198,3 +201,33 @@ def test_compare_puts_protocols_side_by_side():
     assert comparison.agreement == {("dro-force-v1", "efficientgrasp-v2"): (1, 2)}
     text = to_markdown(comparison)
     assert "same plan, same outcome" in text and "| mujoco | g |" in text
+
+
+def test_tables_of_a_protocol_list_name_the_protocols_instead_of_flagging_mixed_configurations():
+    """A suite run under a list of protocols: ``egbench results`` and ``egbench compare`` (by backend) give each
+    protocol its own named row, and no "mixed configurations" note, since the protocol tells the rows apart."""
+    from egbench.results.compare import compare_backends
+    from egbench.results.compare import to_markdown as compare_markdown
+    from egbench.results.report import notes, summarise, to_markdown
+
+    rows = [
+        _stored_row(protocol, index, success, simulator)
+        for simulator in ("mujoco", "sapien")
+        for protocol, success in (("efficientgrasp-v2", True), ("dro-force-v1", False))
+        for index in (0, 1)
+    ]
+    summaries = summarise(rows)
+    assert [(s.key[0], s.protocol) for s in summaries] == [
+        ("mujoco", "dro-force-v1"),
+        ("mujoco", "efficientgrasp-v2"),
+        ("sapien", "dro-force-v1"),
+        ("sapien", "efficientgrasp-v2"),
+    ]
+    table = to_markdown(summaries)
+    assert "| protocol |" in table and "| config |" not in table
+    assert "| mujoco | g | floating | random | analytic | dro-force-v1 | 2 | 0.0% |" in table
+    assert notes(summaries) == []
+    comparison = compare_backends(rows)
+    assert comparison.names[-1] == "protocol" and comparison.notes() == []
+    text = compare_markdown(comparison)
+    assert "| g | floating | random | analytic | efficientgrasp-v2 | 100% (2/2) | 100% (2/2) |" in text, text

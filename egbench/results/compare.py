@@ -28,11 +28,14 @@ class BackendComparison:
     errors: dict[str, int] = dataclasses.field(default_factory=dict)  # simulator → trials that ended in an error
     configs: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)  # config hash → what it holds
     by: str = "simulator"  # what the columns are: simulators (backends) or protocols
+    protocol_column: bool = False  # by simulator, of a store holding several protocols: rows named by protocol too
 
     @property
     def names(self) -> tuple[str, ...]:
-        """The plugin names a row of the success table is keyed by."""
-        return CONFIGURATION if self.by == "simulator" else ("simulator", *CONFIGURATION)
+        """The plugin names (and the protocol's) a row of the success table is keyed by."""
+        if self.by == "protocol":
+            return ("simulator", *CONFIGURATION)
+        return (*CONFIGURATION, "protocol") if self.protocol_column else CONFIGURATION
 
     @property
     def mixed(self) -> bool:
@@ -97,6 +100,11 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         return config
 
     keys = CONFIGURATION if by == "simulator" else ("simulator", *CONFIGURATION)
+    protocol_column = by == "simulator" and len({protocol_name(spec) for spec in specs}) > 1
+
+    def row_key(r: dict[str, Any], spec: dict[str, Any]) -> tuple[str, ...]:
+        return (*(r[k] for k in keys), *([protocol_name(spec)] if protocol_column else []))
+
     trial = TRIAL if by == "simulator" else ("simulator", *TRIAL)
 
     success: dict[tuple[str, ...], dict[str, list[int]]] = collections.defaultdict(
@@ -119,7 +127,7 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         if is_error(r["failure"]):
             errors[sim] += 1
             continue
-        cell = success[(*(r[k] for k in keys), digest)][sim]
+        cell = success[(*row_key(r, spec), digest)][sim]
         cell[0] += int(r["success"])
         cell[1] += 1
         backend = json.loads(r["payload_json"]).get("backend", {})
@@ -143,6 +151,7 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         errors=dict(errors),
         configs=configs,
         by=by,
+        protocol_column=protocol_column,
     )
 
 

@@ -133,7 +133,8 @@ def summarise(rows: Iterable[dict[str, Any]]) -> list[GroupSummary]:
                 configuration=configs[key[-1]],
             )
         )
-    return out
+    # protocols by name within a configuration's names, not by their configuration hash
+    return sorted(out, key=lambda s: (s.key, s.protocol, s.config))
 
 
 def _flat(value: Any, prefix: str = "") -> dict[str, Any]:
@@ -153,11 +154,17 @@ def differences(configurations: list[dict[str, Any]], limit: int = 3) -> str:
     return "; ".join(parts) + (f"; and {len(keys) - limit} more" if len(keys) > limit else "")
 
 
+def several_protocols(summaries: list[GroupSummary]) -> bool:
+    """Whether the table needs a protocol column (a suite run under a list of protocols)."""
+    return len({s.protocol for s in summaries}) > 1
+
+
 def mixed(summaries: list[GroupSummary]) -> dict[tuple[str, ...], list[GroupSummary]]:
-    """Plugin-name combinations that the store holds in more than one configuration."""
+    """Plugin-name combinations that the store holds in more than one configuration under one protocol name (two
+    protocols are told apart by the protocol column, not flagged as mixed)."""
     by_names: dict[tuple[str, ...], list[GroupSummary]] = collections.defaultdict(list)
     for s in summaries:
-        by_names[s.key].append(s)
+        by_names[(*s.key, s.protocol)].append(s)
     return {names: group for names, group in by_names.items() if len(group) > 1}
 
 
@@ -199,8 +206,9 @@ def recording_notes(failures: list[tuple[str, str]]) -> list[str]:
 
 
 def _columns(summaries: list[GroupSummary]) -> list[str]:
+    protocol = ["protocol"] if several_protocols(summaries) else []
     config = ["config"] if mixed(summaries) else []
-    return [*GROUP_BY, *config, "trials", "success", "mean GQS", "IK err (mm)", "failures", "errors"]
+    return [*GROUP_BY, *protocol, *config, "trials", "success", "mean GQS", "IK err (mm)", "failures", "errors"]
 
 
 UNSUPPORTED = "unsupported_gripper"
@@ -216,11 +224,12 @@ def success_cell(s: GroupSummary) -> str:
     return f"{100 * s.success_rate:.1f}%"
 
 
-def _cells(s: GroupSummary, with_config: bool) -> list[str]:
+def _cells(s: GroupSummary, with_config: bool, with_protocol: bool = False) -> list[str]:
     failures = ", ".join(f"{k} {v}" for k, v in sorted(s.failures.items())) or "-"
     errors = ", ".join(f"{k.removeprefix('error:')} {v}" for k, v in sorted(s.errors.items())) or "-"
     return [
         *s.key,
+        *([s.protocol] if with_protocol else []),
         *([s.config] if with_config else []),
         str(s.trials),
         success_cell(s),
@@ -242,15 +251,15 @@ def render_table(summaries: list[GroupSummary]):
     numeric = ("trials", "success", "mean GQS", "IK err (mm)")
     for col in _columns(summaries):
         table.add_column(col, justify="right" if col in numeric else "left")
-    with_config = bool(mixed(summaries))
+    with_config, with_protocol = bool(mixed(summaries)), several_protocols(summaries)
     for s in summaries:
-        table.add_row(*_cells(s, with_config))
+        table.add_row(*_cells(s, with_config, with_protocol))
     return table
 
 
 def to_markdown(summaries: list[GroupSummary]) -> str:
     header = _columns(summaries)
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    with_config = bool(mixed(summaries))
-    lines += ["| " + " | ".join(_cells(s, with_config)) + " |" for s in summaries]
+    with_config, with_protocol = bool(mixed(summaries)), several_protocols(summaries)
+    lines += ["| " + " | ".join(_cells(s, with_config, with_protocol)) + " |" for s in summaries]
     return "\n".join(lines)
