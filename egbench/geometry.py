@@ -166,12 +166,30 @@ def _rotation_kernels():
         for R0, R1 in zip(R[::2], R[1::2], strict=True):
             if not np.array_equal(_slerp_kernels(kernels, R0, R1, s), _slerp_public(R0, R1, s)):
                 return None
+            v = rng.normal(size=(5, 4))[:, :3] * 2.0  # a strided view, as the IK passes
+            if not np.array_equal(_rotvec_kernels(kernels, v), Rotation.from_rotvec(v).as_matrix()):
+                return None
             x, y, z, w = Rotation.from_matrix(R0).as_quat()
             if not np.array_equal(kernels.as_quat(kernels.from_matrix(R0[None], False), False)[0], [x, y, z, w]):
                 return None
         return kernels
     except Exception:  # another scipy: the public API
         return None
+
+
+def _rotvec_kernels(kernels, rotvec: np.ndarray) -> np.ndarray:
+    """``Rotation.from_rotvec(rotvec).as_matrix()`` for (B, 3) as the two kernel calls it makes."""
+    return np.asarray(kernels.as_matrix(kernels.from_rotvec(np.ascontiguousarray(rotvec, float), False)))
+
+
+def rotvec_matrices(rotvec: np.ndarray) -> np.ndarray:
+    """Rotation matrices of rotation vectors, (B, 3) → (B, 3, 3): ``Rotation.from_rotvec(rotvec).as_matrix()``,
+    bit for bit, without its Python layer (~0.25 ms a call, called per residual evaluation by the IK)."""
+    kernels = _rotation_kernels()
+    rotvec = np.asarray(rotvec, float)
+    if kernels is None or rotvec.ndim != 2 or rotvec.shape[1] != 3:
+        return Rotation.from_rotvec(rotvec).as_matrix()
+    return _rotvec_kernels(kernels, rotvec)
 
 
 def interpolate_poses(T0: np.ndarray, T1: np.ndarray, s: np.ndarray) -> np.ndarray:

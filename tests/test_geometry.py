@@ -40,3 +40,11 @@ def test_fractions_outside_the_segment_are_refused_as_scipy_refuses_them():
 
     with pytest.raises(ValueError, match="Interpolation times"):
         interpolate_poses(np.eye(4), np.eye(4), np.array([0.5, 1.5]))
+
+
+def test_rotvec_matrices_are_scipy_from_rotvec_bit_for_bit(rng):
+    from egbench.geometry import rotvec_matrices
+
+    for scale in (0.0, 1e-9, 1e-3, 1.0, 3.0, 20.0):
+        X = rng.normal(size=(13, 9)) * scale  # the IK's parameter rows: a rotation vector first (a strided view)
+        np.testing.assert_array_equal(rotvec_matrices(X[:, :3]), Rotation.from_rotvec(X[:, :3]).as_matrix())

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from egbench.grasp.metrics import FORCE_CLOSURE_GQS, cloud_frame, force_closure_error, gqs
+from egbench.grasp.metrics import FORCE_CLOSURE_GQS, cloud_frame, force_closure_error, gqs, top_gqs
 
 
 def test_antipodal_pair_on_sphere_is_force_closure():
@@ -50,3 +50,34 @@ def test_cloud_frame():
     centre, scale = cloud_frame(pts)
     np.testing.assert_allclose(centre, 0)
     assert scale == pytest.approx(2.0)
+
+
+def _ranked_by_scoring_all(points, normals, centre, scale, k):
+    scores = gqs(points, normals, centre, scale)
+    best = np.argsort(-scores, kind="stable")[:k]
+    return best, scores[best]
+
+
+@pytest.mark.parametrize("n_fingers", [2, 3, 4])
+def test_top_gqs_ranks_as_scoring_every_set_bit_for_bit(rng, n_fingers):
+    """The early rejection by the net-wrench bound changes neither the chosen sets, nor their order, nor a bit of
+    their scores: on random sets, with duplicated sets (ties in score, broken by index), with near-force-closure
+    antipodal sets, with a degenerate normal (NaN scores), and for k past the number of sets."""
+    centre, scale = np.array([0.0, 0.01, 0.0]), 0.06
+    for case in range(12):
+        count = int(rng.integers(300, 6000))
+        points = rng.normal(size=(count, n_fingers, 3)) * 0.04
+        normals = rng.normal(size=(count, n_fingers, 3))
+        if case % 3 == 0:
+            points[count // 2 :] = points[: count - count // 2]
+            normals[count // 2 :] = normals[: count - count // 2]
+        if case % 4 == 1:
+            points[: count // 3, 1], normals[: count // 3, 1] = -points[: count // 3, 0], -normals[: count // 3, 0]
+        if case == 5:
+            normals[7] = 0.0
+        for k in (1, 20, count + 5):
+            with np.errstate(invalid="ignore"):
+                want_index, want_score = _ranked_by_scoring_all(points, normals, centre, scale, k)
+                got_index, got_score = top_gqs(points, normals, centre, scale, k)
+            np.testing.assert_array_equal(got_index, want_index)
+            assert got_score.tobytes() == want_score.tobytes()

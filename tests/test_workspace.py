@@ -57,3 +57,25 @@ def test_chamfer_of_known_sets():
     b = np.array([[0.0, 0.0, 0.01]])
     assert chamfer(a, b) == pytest.approx(0.01)
     assert chamfer(a, a) == 0.0
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "parallel_jaw"])
+def test_signature_within_decides_as_signature_distance(name, rng):
+    """The sorted-signature pre-test and the early stop per finger order keep exactly the sets that
+    ``signature_distance`` puts within the tolerance, near its boundary too."""
+    from egbench.hands.workspace import workspace_index
+
+    gripper = Gripper.load(REPO / "grippers" / name)
+    index = workspace_index(gripper)
+    tips = index.tips_palm[rng.integers(len(index.tips_palm), size=3000)]
+    # sets of workspace rows moved by up to a few tolerances, in a random finger order, and plain random sets
+    moved = tips + rng.normal(size=tips.shape) * rng.choice([0.0, 0.002, 0.005, 0.02], size=(len(tips), 1, 1))
+    moved = np.take_along_axis(
+        moved, rng.permuted(np.tile(np.arange(tips.shape[1]), (len(tips), 1)), axis=1)[..., None], 1
+    )
+    sets = np.concatenate([moved, rng.normal(size=(500, tips.shape[1], 3)) * 0.05])
+    for tolerance in (0.002, 0.01):
+        want = index.signature_distance(sets, within=tolerance) <= tolerance
+        got = index.signature_within(sets, tolerance)
+        np.testing.assert_array_equal(got, want)
+        assert 0 < want.sum() < len(sets)  # both decisions occur

@@ -47,8 +47,7 @@ def spannable(
         keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
     idx = idx[keep]
     if signature_tolerance is not None and len(idx):
-        distance = workspace_index(gripper).signature_distance(points[idx], within=signature_tolerance)
-        idx = idx[distance <= signature_tolerance]
+        idx = idx[workspace_index(gripper).signature_within(points[idx], signature_tolerance)]
     return idx
 
 

@@ -50,6 +50,41 @@ def gqs(points: np.ndarray, outward_normals: np.ndarray, centre: np.ndarray, sca
     return 2.0 - 2.0 / (1.0 + np.exp(-E))
 
 
+def top_gqs(
+    points: np.ndarray, outward_normals: np.ndarray, centre: np.ndarray, scale: float, k: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The ``k`` best of K sets by GQS, as ``np.argsort(-gqs(...), kind="stable")[:k]`` ranks them (ties in index
+    order), and their scores: (indices (≤ k,), scores), bit for bit what scoring every set gives.
+
+    Most sets of a random draw are far from force closure and never reach the top: E ≥ ‖G c‖² (the eigenvalue term
+    is ≥ 0), and ‖G c‖² — the net force and torque of the unit normals — costs a fraction of E's 6 × 6 eigenvalues.
+    So E is computed exactly only for the sets with the smallest bound, more of them until every other set's bound
+    scores strictly below the k-th best exact score; each set's score is computed row by row as in ``gqs``."""
+    n = len(points)
+    if n <= 4 * k + 256:
+        scores = gqs(points, outward_normals, centre, scale)
+        best = np.argsort(-scores, kind="stable")[:k]
+        return best, scores[best]
+    x = (np.asarray(points, float) - centre) / scale
+    c = -np.asarray(outward_normals, float)
+    c = c / np.linalg.norm(c, axis=-1, keepdims=True)
+    bound = np.sum(c.sum(axis=1) ** 2, axis=1) + np.sum(np.cross(x, c).sum(axis=1) ** 2, axis=1)
+    # A lower bound of the E that ``gqs`` computes, whatever its rounding (components of order 1, errors ~1e-15),
+    # and the highest score it allows, with room for exp's last-place error.
+    bound = bound * (1 - 1e-9) - 1e-12
+    highest = 2.0 - 2.0 / (1.0 + np.exp(-bound)) + 1e-12
+    order = np.argsort(bound, kind="stable")
+    m = 4 * k + 256
+    while True:
+        chosen = np.sort(order[:m])
+        scores = gqs(points[chosen], outward_normals[chosen], centre, scale)
+        best = np.argsort(-scores, kind="stable")[:k]
+        # NaN anywhere compares False: then every set is scored
+        if m >= n or (len(best) == k and np.all(highest[order[m:]] < scores[best[-1]])):
+            return chosen[best], scores[best]
+        m *= 4
+
+
 def cloud_frame(points: np.ndarray) -> tuple[np.ndarray, float]:
     """Centre and characteristic length (max radius) of an object cloud, for GQS."""
     centre = points.mean(axis=0)

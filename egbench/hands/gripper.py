@@ -217,15 +217,25 @@ class Gripper:
         """Fingertip positions and unit pad normals (the way each pad pushes) in the palm frame, from one
         forward-kinematics pass: (B, A) → ((B, N, 3), (B, N, 3))."""
         frames = self.link_transforms(actuators)
-        T_root_palm = invert(self.T_palm_root)
-        R, t = T_root_palm[:3, :3], T_root_palm[:3, 3]
+        R, t, fingers = self._tip_terms
         tips, normals = [], []
-        for f in self.spec.fingers:
-            T = frames[f.link]
-            tips.append((T[:, :3, :3] @ np.array(f.tip) + T[:, :3, 3]) @ R.T + t)
-            n = np.array(f.pad_normal, float)
-            normals.append((T[:, :3, :3] @ (n / np.linalg.norm(n))) @ R.T)
+        for link, tip, pad in fingers:
+            T = frames[link]
+            tips.append((T[:, :3, :3] @ tip + T[:, :3, 3]) @ R.T + t)
+            normals.append((T[:, :3, :3] @ pad) @ R.T)
         return np.stack(tips, axis=1), np.stack(normals, axis=1)
+
+    @cached_property
+    def _tip_terms(self) -> tuple[np.ndarray, np.ndarray, list[tuple[str, np.ndarray, np.ndarray]]]:
+        """What ``fingertip_frames_palm`` needs besides the link frames, computed once (the IK calls it per
+        residual evaluation): the root-to-palm rotation and translation, and per finger its link, tip and unit pad
+        normal."""
+        T_root_palm = invert(self.T_palm_root)
+        fingers = []
+        for f in self.spec.fingers:
+            n = np.array(f.pad_normal, float)
+            fingers.append((f.link, np.array(f.tip), n / np.linalg.norm(n)))
+        return T_root_palm[:3, :3], T_root_palm[:3, 3], fingers
 
     def fingertips_palm(self, actuators: np.ndarray) -> np.ndarray:
         """Fingertip positions in the palm frame: (B, A) → (B, N, 3)."""

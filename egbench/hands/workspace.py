@@ -50,6 +50,31 @@ class WorkspaceIndex:
             best = np.minimum(best, d)
         return best
 
+    def signature_within(self, points: np.ndarray, tolerance: float) -> np.ndarray:
+        """Whether each set's ``signature_distance(points, within=tolerance)`` is ≤ ``tolerance``: (K, N, 3) → (K,)
+        bools, the same decision with less work. Sorting is 1-Lipschitz (‖sort a − sort b‖ ≤ ‖a − πb‖ for any
+        permutation π), so a set whose sorted signature is farther than the tolerance from every row's sorted
+        signature matches no row in any finger order: one query rejects it. The others are tried order by order as
+        ``signature_distance`` does, each set until one order matches (the minimum is then within)."""
+        n = points.shape[-2]
+        signature = self.signature(points)
+        bound = tolerance * (1 + 1e-9) + 1e-12  # signature_distance's, so each order's distance is the same
+        # margin for the sorted distances' own rounding: a set is dropped only when far beyond the tolerance
+        loose = bound * (1 + 1e-6) + 1e-12
+        d_sorted, _ = self.sorted_tree.query(np.sort(signature, axis=1), k=1, distance_upper_bound=loose)
+        pending = np.flatnonzero(~(d_sorted > loose))  # NaN stays pending, as signature_distance decides it
+        inside = np.zeros(len(signature), dtype=bool)
+        column = {pair: k for k, pair in enumerate(self.pairs)}
+        for perm in itertools.permutations(range(n)):
+            if len(pending) == 0:
+                break
+            permuted = [column[tuple(sorted((perm[i], perm[j])))] for i, j in self.pairs]
+            d, _ = self.tree.query(signature[pending][:, permuted], k=1, distance_upper_bound=bound)
+            hit = d <= tolerance
+            inside[pending[hit]] = True
+            pending = pending[~hit]
+        return inside
+
 
 DEFAULT_ROWS = 4096
 WORKSPACE_VERSION = 1  # bump when the sampling or the kinematics change: old cache files are then ignored

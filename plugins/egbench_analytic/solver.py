@@ -10,7 +10,7 @@ from collections.abc import Iterable
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from egbench.geometry import make_transform
+from egbench.geometry import make_transform, rotvec_matrices
 from egbench.grasp.planning import PlanSettings, WristPlanner, batched_least_squares, bounded_least_squares
 from egbench.hands.gripper import Gripper
 from egbench.hands.workspace import workspace_index
@@ -68,7 +68,7 @@ class AnalyticIKSolver:
         approach_palm = gripper.approach_palm
 
         def residuals(X: np.ndarray, k: np.ndarray) -> np.ndarray:
-            R = Rotation.from_rotvec(X[:, :3]).as_matrix()
+            R = rotvec_matrices(X[:, :3])  # Rotation.from_rotvec(...).as_matrix(), bit for bit
             tips_palm, pads_palm = gripper.fingertip_frames_palm(X[:, 6:])
             tips = np.einsum("bij,bnj->bni", R, tips_palm) + X[:, None, 3:6]
             pads = np.einsum("bij,bnj->bni", R, pads_palm)
@@ -92,7 +92,7 @@ class AnalyticIKSolver:
         approach_palm = gripper.approach_palm
 
         def residuals_batch(X: np.ndarray) -> np.ndarray:
-            R = Rotation.from_rotvec(X[:, :3]).as_matrix()
+            R = rotvec_matrices(X[:, :3])  # Rotation.from_rotvec(...).as_matrix(), bit for bit
             tips_palm, pads_palm = gripper.fingertip_frames_palm(X[:, 6:])
             tips = np.einsum("bij,bnj->bni", R, tips_palm) + X[:, None, 3:6]
             pads = np.einsum("bij,bnj->bni", R, pads_palm)

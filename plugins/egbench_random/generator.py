@@ -6,7 +6,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.grasp.candidates import candidate_tuples
-from egbench.grasp.metrics import cloud_frame, gqs
+from egbench.grasp.metrics import cloud_frame, top_gqs
 from egbench.hands.gripper import Gripper
 from egbench.interfaces import ContactSet, ObjectCloud
 
@@ -36,8 +36,9 @@ class RandomContactGenerator:
         if len(idx) == 0:
             return []
         centre, scale = cloud_frame(cloud.points)
-        scores = gqs(cloud.points[idx], cloud.normals[idx], centre, scale)
-        best = np.argsort(-scores, kind="stable")[: cfg.top_k]
+        # the top_k by GQS, scoring in full only the sets that can reach them (the same ranking as scoring all)
+        best, scores = top_gqs(cloud.points[idx], cloud.normals[idx], centre, scale, cfg.top_k)
         return [
-            ContactSet(points=cloud.points[idx[i]], normals=cloud.normals[idx[i]], score=float(scores[i])) for i in best
+            ContactSet(points=cloud.points[idx[i]], normals=cloud.normals[idx[i]], score=float(score))
+            for i, score in zip(best, scores, strict=True)
         ]
