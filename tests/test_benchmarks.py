@@ -64,6 +64,11 @@ def test_throughput():
     assert "trials/s" in out and "ERRORS" not in out
 
 
+def test_propose_cpu():
+    out = run_benchmark("propose_cpu.py", "--grippers", "parallel_jaw", "--repeats", 1)
+    assert "CPU s/propose" in out and "parallel_jaw" in out
+
+
 def test_planning_rate():
     out = run_benchmark("planning_rate.py", "--grippers", "parallel_jaw", "--views", 1, "--sets", 2)
     assert "batched" in out and "sets/s" in out
