@@ -1,10 +1,9 @@
-# The dataset for the data-size curve of issue 12 (not generated yet): 6× the small spec's training views for the
-# five grippers that get positives (four_finger gets none at 4096 candidates, docs/dataset.md, and is the slowest
-# to label). Train: 60 primitives + 100 random pybullet_data objects × 3 views; test: the 20 YCB objects × 2 views.
-# 2600 views. Sized from the small spec's measured rate (432 views: 987 s with --workers 1, 256-534 s with
-# --workers 2 on 2 shared cores): about 1 hour with --workers 2 on an idle 2-core machine, up to 2 hours loaded —
-# an estimate, not a measurement. Interrupt and rerun the same command to resume. Curve: train on 25/50/100 % of
-# the training objects (`egbench train pssn --data DIR ...`; subsets by object, see the efficientgrasp README).
+# The dataset for the data-size curve of issue 12: 6× the small spec's training views for the five grippers that
+# get positives (four_finger gets none at 4096 candidates, docs/dataset.md, and is the slowest to label). Train: 60
+# primitives + 100 random pybullet_data objects × 3 views; test: the 20 YCB objects × 2 views. 2600 views.
+# Measured: 3290 s with --workers 2 on 2 cores shared with other jobs (load average 3–8), 9364 positives
+# (docs/efficientgrasp.md, "The medium dataset and the data-size curve"). Interrupt and rerun the same command to
+# resume. Curve: train on 25/50/100 % of the training objects (`egbench train pssn --fraction F`).
 name: medium
 seed: 0
 simulator: mujoco
