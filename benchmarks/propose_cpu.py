@@ -12,11 +12,11 @@ proposals bit for bit).
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import subprocess
 import sys
 from pathlib import Path
+
+from checkouts import run_in_checkout
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -50,13 +50,7 @@ print(json.dumps(out))
 
 
 def run(checkout: Path, repeats: int, grippers: list[str]) -> dict:
-    env = {**os.environ, "PYTHONPATH": f"{checkout}{os.pathsep}{checkout / 'plugins'}", "OMP_NUM_THREADS": "1"}
-    proc = subprocess.run(
-        [sys.executable, "-c", RUN, str(repeats), *grippers], env=env, capture_output=True, text=True, cwd=checkout
-    )
-    if proc.returncode != 0:
-        sys.exit(f"{checkout}: failed:\n{proc.stderr[-3000:]}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    return run_in_checkout(checkout, RUN, str(repeats), *grippers)
 
 
 def main(argv: list[str] | None = None) -> int:

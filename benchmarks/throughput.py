@@ -15,14 +15,13 @@ The load average is printed with every figure: on a shared machine, compare only
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 import yaml
+from checkouts import run_in_checkout
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -56,17 +55,7 @@ def load() -> str:
 
 
 def run_once(checkout: Path, suite: Path, out: Path, workers: int, executor: str) -> dict:
-    env = {**os.environ, "PYTHONPATH": f"{checkout}{os.pathsep}{checkout / 'plugins'}", "OMP_NUM_THREADS": "1"}
-    proc = subprocess.run(
-        [sys.executable, "-c", RUN, str(suite), str(out), str(workers), executor],
-        env=env,
-        capture_output=True,
-        text=True,
-        cwd=checkout,
-    )
-    if proc.returncode != 0:
-        sys.exit(f"{checkout}: run failed:\n{proc.stderr[-3000:]}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    return run_in_checkout(checkout, RUN, str(suite), str(out), str(workers), executor)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import os
+from collections.abc import Iterator
 from functools import cached_property, lru_cache
 from pathlib import Path
 
@@ -36,16 +37,20 @@ class WorkspaceIndex:
         """(..., N, 3) → (..., P) pairwise distances in the index's pair order."""
         return np.stack([np.linalg.norm(points[..., i, :] - points[..., j, :], axis=-1) for i, j in self.pairs], -1)
 
+    def finger_orders(self, n: int) -> Iterator[list[int]]:
+        """For every assignment of a set's N points to the fingers, the signature columns in the index's pair order:
+        one set's pairs in another finger order are the same distances permuted."""
+        column = {pair: k for k, pair in enumerate(self.pairs)}
+        for perm in itertools.permutations(range(n)):
+            yield [column[tuple(sorted((perm[i], perm[j])))] for i, j in self.pairs]
+
     def signature_distance(self, points: np.ndarray, within: float | None = None) -> np.ndarray:
         """Distance from each set's signature to the nearest row, over every finger assignment: (K, N, 3) → (K,).
         With ``within``, distances beyond it come back as inf (the tree search stops early there)."""
-        n = points.shape[-2]
         best = np.full(points.shape[0], np.inf)
-        signature = self.signature(points)  # one set's pairs in another finger order: the same distances permuted
-        column = {pair: k for k, pair in enumerate(self.pairs)}
-        bound = np.inf if within is None else within * (1 + 1e-9) + 1e-12
-        for perm in itertools.permutations(range(n)):
-            permuted = [column[tuple(sorted((perm[i], perm[j])))] for i, j in self.pairs]
+        signature = self.signature(points)
+        bound = np.inf if within is None else _search_bound(within)
+        for permuted in self.finger_orders(points.shape[-2]):
             d, _ = self.tree.query(signature[:, permuted], k=1, distance_upper_bound=bound)
             best = np.minimum(best, d)
         return best
@@ -56,24 +61,26 @@ class WorkspaceIndex:
         permutation π), so a set whose sorted signature is farther than the tolerance from every row's sorted
         signature matches no row in any finger order: one query rejects it. The others are tried order by order as
         ``signature_distance`` does, each set until one order matches (the minimum is then within)."""
-        n = points.shape[-2]
         signature = self.signature(points)
-        bound = tolerance * (1 + 1e-9) + 1e-12  # signature_distance's, so each order's distance is the same
+        bound = _search_bound(tolerance)  # signature_distance's, so each order's distance is the same
         # margin for the sorted distances' own rounding: a set is dropped only when far beyond the tolerance
         loose = bound * (1 + 1e-6) + 1e-12
         d_sorted, _ = self.sorted_tree.query(np.sort(signature, axis=1), k=1, distance_upper_bound=loose)
         pending = np.flatnonzero(~(d_sorted > loose))  # NaN stays pending, as signature_distance decides it
         inside = np.zeros(len(signature), dtype=bool)
-        column = {pair: k for k, pair in enumerate(self.pairs)}
-        for perm in itertools.permutations(range(n)):
+        for permuted in self.finger_orders(points.shape[-2]):
             if len(pending) == 0:
                 break
-            permuted = [column[tuple(sorted((perm[i], perm[j])))] for i, j in self.pairs]
             d, _ = self.tree.query(signature[pending][:, permuted], k=1, distance_upper_bound=bound)
             hit = d <= tolerance
             inside[pending[hit]] = True
             pending = pending[~hit]
         return inside
+
+
+def _search_bound(tolerance: float) -> float:
+    """The KD-tree's search radius for a tolerance: a hair above it, so a distance equal to it is still found."""
+    return tolerance * (1 + 1e-9) + 1e-12
 
 
 DEFAULT_ROWS = 4096

@@ -224,7 +224,7 @@ def success_cell(s: GroupSummary) -> str:
     return f"{100 * s.success_rate:.1f}%"
 
 
-def _cells(s: GroupSummary, with_config: bool, with_protocol: bool = False) -> list[str]:
+def _cells(s: GroupSummary, with_config: bool, with_protocol: bool) -> list[str]:
     failures = ", ".join(f"{k} {v}" for k, v in sorted(s.failures.items())) or "-"
     errors = ", ".join(f"{k.removeprefix('error:')} {v}" for k, v in sorted(s.errors.items())) or "-"
     return [
@@ -244,22 +244,27 @@ def failure_rows(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     return [r for r in rows if not r["success"]]
 
 
+def _table(summaries: list[GroupSummary]) -> tuple[list[str], list[list[str]]]:
+    """The header and the rows that ``render_table`` and ``to_markdown`` lay out."""
+    with_config, with_protocol = bool(mixed(summaries)), several_protocols(summaries)
+    return _columns(summaries), [_cells(s, with_config, with_protocol) for s in summaries]
+
+
 def render_table(summaries: list[GroupSummary]):
     from rich.table import Table
 
     table = Table(title="egbench results", show_lines=False)
     numeric = ("trials", "success", "mean GQS", "IK err (mm)")
-    for col in _columns(summaries):
+    header, rows = _table(summaries)
+    for col in header:
         table.add_column(col, justify="right" if col in numeric else "left")
-    with_config, with_protocol = bool(mixed(summaries)), several_protocols(summaries)
-    for s in summaries:
-        table.add_row(*_cells(s, with_config, with_protocol))
+    for row in rows:
+        table.add_row(*row)
     return table
 
 
 def to_markdown(summaries: list[GroupSummary]) -> str:
-    header = _columns(summaries)
+    header, rows = _table(summaries)
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    with_config, with_protocol = bool(mixed(summaries)), several_protocols(summaries)
-    lines += ["| " + " | ".join(_cells(s, with_config, with_protocol)) + " |" for s in summaries]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
     return "\n".join(lines)
