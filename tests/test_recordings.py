@@ -372,3 +372,30 @@ def test_the_gripper_sweep_has_a_legend_finger_labels_and_each_rows_actuator_val
     eye = next(v for p, v in rrd.blueprint.items() if p.endswith("/EyeControls3D"))
     assert np.linalg.norm(eye["EyeControls3D:position"][0]) > 0.25  # outside the base box
     assert {v["ViewBlueprint:class_identifier"][0][0] for v in views} == {"3D", "TextDocument", "TimeSeries"}
+
+
+def test_a_trial_where_no_finger_touched_still_has_its_recording(tmp_path):
+    """Under efficientgrasp-v2 the IK error is the contact error, which no untouched finger has: the lego brick
+    with seed 0 is a parallel-jaw trial whose fingers close on nothing (its ik_error_mm is None)."""
+    from egbench.config.suite import load_suite
+    from egbench.registry import Registry
+    from egbench.results.runner import run_suite
+    from egbench.results.store import ResultStore
+
+    suite = write_suite(
+        tmp_path / "s.yaml",
+        seed=0,
+        object_sets=[{"name": "pybullet_data", "include": ["lego"]}],
+        trials_per_object=1,
+        protocol="efficientgrasp-v2",
+        workers=1,
+        overrides={},
+    )
+    run_suite(load_suite(suite), tmp_path / "out", Registry.default(), record=True)
+    store = ResultStore(tmp_path / "out", create=False)
+    (row,) = store.rows()
+    store.close()
+    assert row["failure"] == "no_contact" and row["ik_error_mm"] is None, "the case this test is about is gone"
+    assert row["recording"], json.loads(row["payload_json"])["details"].get("recording_error")
+    (text,) = read_rrd(tmp_path / "out" / row["recording"]).static("/summary", "TextDocument:text")
+    assert "untouched" in text and "no finger touched" in text

@@ -14,7 +14,7 @@ from egbench.config.presets import ProtocolSettings
 from egbench.hands.gripper import Gripper
 from egbench.results.outcome import trial_result
 from egbench.trial.judge import UNSTABLE_SPEED_M_S
-from egbench.trial.types import FailureReason, TrialResult, TrialSpec
+from egbench.trial.types import ExecutionOutcome, FailureReason, TrialResult, TrialSpec
 
 SUCCESS = "success"
 
@@ -34,7 +34,8 @@ class TrialStory:
     outcome: str  # "success" or the failure reason
     detail: str  # why, in one sentence with the numbers the judge used
     finger_names: list[str]
-    ik_error_per_finger_mm: list[float] | None  # achieved fingertip to target, after closing
+    # per finger, as the protocol's ik_error measures it (after the squeeze, or at first touch); None: never touched
+    ik_error_per_finger_mm: list[float | None] | None
     lift_mm: float | None
     settings: ProtocolSettings
 
@@ -96,9 +97,11 @@ class TrialStory:
         per_finger = "–"
         if self.ik_error_per_finger_mm is not None:
             per_finger = " · ".join(
-                f"{n} {e:.1f}" for n, e in zip(self.finger_names, self.ik_error_per_finger_mm, strict=True)
+                f"{n} {'untouched' if e is None else f'{e:.1f}'}"
+                for n, e in zip(self.finger_names, self.ik_error_per_finger_mm, strict=True)
             )
-            per_finger += f" mm (mean {r.ik_error_mm:.1f})"
+            mean = "no finger touched" if r.ik_error_mm is None else f"mean {r.ik_error_mm:.1f}"
+            per_finger += f" mm ({mean})"
         residual = "–"
         if d.get("residual_per_finger_mm") is not None:
             residual = " · ".join(
@@ -150,8 +153,7 @@ def tell(
     plan = result.get("plan")
     per_finger = None
     if outcome is not None and plan is not None:
-        errors = np.linalg.norm(outcome.achieved_tips_world - plan.targets_world, axis=1) * 1000
-        per_finger = [float(e) for e in errors]
+        per_finger = _ik_error_per_finger_mm(outcome, plan.targets_world, settings)
     lift_mm = None if outcome is None else float(outcome.object_lift_m * 1000)
     return TrialStory(
         spec=spec,
@@ -163,6 +165,15 @@ def tell(
         lift_mm=lift_mm,
         settings=settings,
     )
+
+
+def _ik_error_per_finger_mm(
+    outcome: ExecutionOutcome, targets_world: np.ndarray, settings: ProtocolSettings
+) -> list[float | None]:
+    """Each finger's error as ``ik_error_mm`` averages it; None for a finger that never touched (first_touch)."""
+    tips_world = outcome.first_touch_world if settings.ik_error == "first_touch" else outcome.achieved_tips_world
+    errors_mm = np.linalg.norm(tips_world - targets_world, axis=1) * 1000
+    return [None if np.isnan(e) else float(e) for e in errors_mm]
 
 
 def _why(r: TrialResult, settings: ProtocolSettings, n_fingers: int) -> str:
