@@ -291,8 +291,8 @@ def test_train_and_eval_pssn_from_the_command_line(tmp_path, tiny_run):
 
 
 def test_match_points_and_mirror_completion():
+    from egbench.grasp.completion import mirror_complete, vertical_axis
     from egbench_efficientgrasp.evaluate import match_points
-    from egbench_efficientgrasp.generator import mirror_complete, vertical_axis
 
     truth = np.array([[[0.0, 0, 0], [0.1, 0, 0]]])
     proposed = np.array([[[0.1, 0.004, 0], [0.0, 0, 0]], [[0.1, 0.006, 0], [0.0, 0, 0]]])

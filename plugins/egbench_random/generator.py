@@ -3,22 +3,32 @@
 from __future__ import annotations
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
+from egbench.config.versioned import Versioned
 from egbench.grasp.candidates import candidate_tuples
+from egbench.grasp.completion import Completion, complete_cloud
 from egbench.grasp.metrics import cloud_frame, top_gqs
 from egbench.hands.gripper import Gripper
 from egbench.interfaces import ContactSet, ObjectCloud
 
 
-class RandomConfig(BaseModel):
+class RandomConfig(Versioned):
+    """Fields in ``ADDED`` are dumped only when set, so suites without them keep their trial ids."""
+
     model_config = ConfigDict(extra="forbid", frozen=True)
+    ADDED = ("complete",)
     candidates: int = Field(32768, ge=1, description="random N-tuples drawn per observation")
     top_k: int = Field(20, ge=1, description="how many ranked sets are returned")
     min_separation: float = Field(0.01, ge=0, description="smallest distance between two contacts (m)")
     span_filter: bool = Field(True, description="drop tuples wider than the gripper's fingertip workspace")
     signature_tolerance: float | None = Field(
         0.01, gt=0, description="drop tuples whose pairwise distances match no workspace row this closely (m)"
+    )
+    complete: Completion = Field(
+        "none",
+        description="'mirror': draw from the observed points and their reflection through the object's estimated "
+        "vertical axis, so contacts can lie on the side the camera does not see (egbench.grasp.completion)",
     )
 
 
@@ -30,6 +40,7 @@ class RandomContactGenerator:
 
     def propose(self, cloud: ObjectCloud, gripper: Gripper, rng: np.random.Generator) -> list[ContactSet]:
         cfg = self.config
+        cloud = complete_cloud(cloud, cfg.complete)
         idx = candidate_tuples(
             cloud.points, gripper, rng, cfg.candidates, cfg.min_separation, cfg.span_filter, cfg.signature_tolerance
         )
