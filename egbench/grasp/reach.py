@@ -163,6 +163,26 @@ def hand_clearance_penalties(
     approach_clearance: float = 0.0,
 ) -> np.ndarray:
     """``hand_clearance_penalty`` of K plans at once: palm poses (K, 4, 4), actuators (K, A) → (K,)."""
+    violations = hand_clearance_violations(
+        gripper, T_palm_world, object_points, actuators, palm_clearance, table_clearance, approach_clearance
+    )
+    return np.sum(list(violations.values()), axis=0, dtype=float)
+
+
+CLEARANCE_RULES = ("palm_in_object", "table", "from_below", "approach_clearance")
+
+
+def hand_clearance_violations(
+    gripper: Gripper,
+    T_palm_world: np.ndarray,
+    object_points: np.ndarray,
+    actuators: np.ndarray,
+    palm_clearance: float,
+    table_clearance: float,
+    approach_clearance: float = 0.0,
+) -> dict[str, np.ndarray]:
+    """Each rule of ``hand_clearance_penalties`` apart, ``CLEARANCE_RULES`` → (K,) bool, so that a diagnosis can
+    say which rule refuses a plan (``approach_clearance`` all False when it is 0: not checked)."""
     R, t = T_palm_world[:, :3, :3], T_palm_world[:, :3, 3]
     approach = R @ gripper.approach_palm  # (K, 3)
     depth = np.einsum("pj,kj->kp", object_points, approach) - np.sum(t * approach, axis=1)[:, None]
@@ -172,9 +192,14 @@ def hand_clearance_penalties(
     corners = gripper.collision_points_palm(np.concatenate([actuators, opened]))
     corners = corners.reshape(2, K, -1, 3).transpose(1, 0, 2, 3).reshape(K, -1, 3)
     lowest = np.einsum("kcj,kj->kc", corners, R[:, 2]).min(axis=1) + t[:, 2]
-    penalty = in_object.astype(float) + (lowest < table_clearance) + (approach[:, 2] > 0.2)
+    backed = np.zeros(K, bool)
     if approach_clearance > 0:
         tips, pads = gripper.fingertip_frames_palm(actuators)
         backed_off = -np.sum((gripper.fingertips_palm(opened) - tips) * pads, axis=-1)  # (K, N), palm frame
-        penalty = penalty + (backed_off.min(axis=1) < approach_clearance)
-    return penalty
+        backed = backed_off.min(axis=1) < approach_clearance
+    return {
+        "palm_in_object": in_object,
+        "table": lowest < table_clearance,
+        "from_below": approach[:, 2] > 0.2,
+        "approach_clearance": backed,
+    }
