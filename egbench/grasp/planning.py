@@ -87,11 +87,12 @@ class PlanSettings(Versioned):
         "'matching' takes the 'neighbours' rows nearest in sorted signature, each with the one assignment a "
         "linear-sum matching of per-finger distance profiles gives (grows as N³, not N!; its plans can differ)",
     )
-    palm_point: Literal["palm", "tip_plane"] = Field(
-        "palm",
+    palm_point: Literal["palm", "tip_plane"] | None = Field(
+        None,
         description="the rigid alignment's virtual palm point (egbench.grasp.reach.align_to_workspace): 'palm' pulls "
         "the approach axis onto the contact plane's normal; 'tip_plane' lays the row's own fingertip plane on the "
-        "contacts' plane (hands whose fingertips do not lie across the approach, e.g. four_finger, fit ~2x closer)",
+        "contacts' plane (hands whose fingertips do not lie across the approach, e.g. four_finger, fit ~2x closer); "
+        "unset: the gripper's own (gripper.yaml planning.palm_point), else 'palm'",
     )
     batched: bool = Field(
         False,
@@ -99,6 +100,10 @@ class PlanSettings(Versioned):
         "batched Levenberg-Marquardt (batched_least_squares) instead of one scipy solve each; several times "
         "faster, and its plans differ slightly from the default's",
     )
+
+    def palm_point_for(self, gripper: Gripper) -> str:
+        """The palm point a plan for ``gripper`` aligns with: these settings', else the gripper's, else 'palm'."""
+        return self.palm_point or gripper.spec.planning.palm_point or "palm"
 
 
 def batched_least_squares(
@@ -269,7 +274,7 @@ class WristPlanner:
             n_world,
             k,
             assignment=cfg.assignment,
-            palm_point=cfg.palm_point,
+            palm_point=cfg.palm_point_for(gripper),
         )
         fit = np.array([c.fit for c in aligned])
         rows = np.array([c.row for c in aligned])
@@ -351,7 +356,7 @@ class WristPlanner:
             n_world,
             cfg.neighbours,
             assignment=cfg.assignment,
-            palm_point=cfg.palm_point,
+            palm_point=cfg.palm_point_for(gripper),
         )
         # The clearance of every candidate in one batched pass (the same rule as ``penalty``, per candidate).
         penalties = hand_clearance_penalties(

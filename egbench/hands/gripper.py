@@ -97,6 +97,11 @@ class Gripper:
         return np.array([a.range for a in self.spec.actuators], float)
 
     @cached_property
+    def workspace_ranges(self) -> np.ndarray:
+        """(A, 2) what the grasp workspace samples: each actuator's ``workspace_range``, else its range."""
+        return np.array([a.workspace_range or a.range for a in self.spec.actuators], float)
+
+    @cached_property
     def open_actuators(self) -> np.ndarray:
         return np.array([a.open for a in self.spec.actuators], float)
 
@@ -259,14 +264,17 @@ class Gripper:
         }
         return [[link for link in c if link not in shared] for c in chains]
 
-    def workspace(self, rows: int = 4096, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    def workspace(
+        self, rows: int = 4096, seed: int = 0, ranges: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Fingertip workspace (paper §IV-A): (L, N, 3) fingertips in the palm frame and (L, A) actuators.
 
-        Actuator space is sampled by a scrambled Sobol sequence (low discrepancy, deterministic per seed). Closed
-        loops are closed by the kinematic solver; actuator values whose loop cannot close (outside a linkage's
-        workspace) are dropped, so fewer than ``rows`` rows may come back.
+        Actuator space (``ranges`` (A, 2), default the actuator ranges: all the hand reaches; the grasp workspace
+        passes ``workspace_ranges``) is sampled by a scrambled Sobol sequence (low discrepancy, deterministic per
+        seed). Closed loops are closed by the kinematic solver; actuator values whose loop cannot close (outside a
+        linkage's workspace) are dropped, so fewer than ``rows`` rows may come back.
         """
-        actuators = sobol_actuators(self.actuator_ranges, rows, seed)
+        actuators = sobol_actuators(self.actuator_ranges if ranges is None else ranges, rows, seed)
         if self.spec.closed_loops:
             actuators = actuators[self.loop_gap(actuators) < LOOP_TOLERANCE]
         return self.fingertips_palm(actuators), actuators

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 MAX_LENGTH = 10.0  # m: no coordinate of a hand lies further out than this (a typo or a unit slip, never a gripper)
 Coordinate = Annotated[float, Field(ge=-MAX_LENGTH, le=MAX_LENGTH)]
@@ -57,6 +57,12 @@ class ActuatorSpec(_Strict):
     preshape: bool = Field(
         False, description="set to the planned value before the approach (e.g. spread), instead of closing"
     )
+    workspace_range: Annotated[list[float], Field(min_length=2, max_length=2)] | None = Field(
+        None,
+        description="the part of range the grasp workspace samples (signatures, the rigid alignment, the labels' "
+        "rows; default the whole range): a hand whose digits pass each other beyond some flexion, their pads then "
+        "facing away, samples only where they can still grasp. The IK and the closing still use the whole range",
+    )
 
     @model_validator(mode="after")
     def _range_ordered(self) -> ActuatorSpec:
@@ -66,6 +72,14 @@ class ActuatorSpec(_Strict):
         if not lo <= self.open <= hi:
             raise ValueError(f"open={self.open} lies outside range {self.range}")
         return self
+
+    @field_validator("workspace_range")
+    @classmethod
+    def _within_range(cls, value: list[float] | None, info: ValidationInfo) -> list[float] | None:
+        lo, hi = info.data.get("range", (-math.inf, math.inf))
+        if value is not None and not lo <= value[0] < value[1] <= hi:
+            raise ValueError(f"must be [low, high] with low < high inside range {[lo, hi]}, got {value}")
+        return value
 
 
 class CouplingSpec(_Strict):
@@ -89,6 +103,17 @@ class PalmSpec(_Strict):
     approach: Direction = Field([0.0, 0.0, 1.0], description="approach axis in the palm frame (towards the object)")
 
 
+class PlanningSpec(_Strict):
+    """Planner settings that belong to the hand, not to a suite: each used where the suite's planner settings
+    leave it unset (``egbench.grasp.planning.PlanSettings``), by the IK and the dataset's labels alike."""
+
+    palm_point: Literal["palm", "tip_plane"] | None = Field(
+        None,
+        description="the rigid alignment's virtual palm point (PlanSettings.palm_point): 'tip_plane' for a hand "
+        "whose fingertips do not lie in a plane across the approach (a thumb opposing a row of fingers)",
+    )
+
+
 class GripperSpec(_Strict):
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
     description: str = Field(description="URDF file, relative to the gripper folder (or absolute)")
@@ -99,6 +124,7 @@ class GripperSpec(_Strict):
     couplings: list[CouplingSpec] = []
     closed_loops: list[ClosedLoopSpec] = []
     friction: float = Field(1.0, gt=0)
+    planning: PlanningSpec = PlanningSpec()
     kind: Literal["urdf"] = "urdf"
 
     @model_validator(mode="after")

@@ -174,13 +174,14 @@ def simulate_fingertips(gripper: Gripper, actuators: np.ndarray, backend: str, r
 def fingertip_workspace(
     gripper: Gripper, rows: int = 4096, seed: int = 0, backend: str = "kinematic", registry=None, use_cache=True
 ) -> Workspace:
-    """Sample actuator space (scrambled Sobol), run the model to rest, record the fingertips; cached on disk by
-    the gripper folder's content hash, the backend, the row count and the seed."""
+    """Sample actuator space (scrambled Sobol, over each actuator's ``workspace_range``), run the model to rest,
+    record the fingertips; cached on disk by the gripper folder's content hash, the backend, the row count and the
+    seed."""
     path = cache_dir() / f"{gripper.name}-{gripper.content_hash}-{backend}-{rows}-{seed}-v{WORKSPACE_VERSION}.npz"
     if use_cache and path.is_file():
         with np.load(path) as data:
             return Workspace(gripper.name, gripper.content_hash, backend, seed, data["tips_palm"], data["actuators"])
-    tips, actuators = gripper.workspace(rows, seed)
+    tips, actuators = gripper.workspace(rows, seed, gripper.workspace_ranges)
     if backend != "kinematic":
         tips = simulate_fingertips(gripper, actuators, backend, registry)
     workspace = Workspace(gripper.name, gripper.content_hash, backend, seed, tips, actuators)
