@@ -303,3 +303,38 @@ def test_a_dataset_specs_relative_paths_resolve_against_the_spec_file(tmp_path, 
     assert (object_set, name) == ("ycb", "001_box")
     assert options["root"] == str((tmp_path / "assets" / "ycb").resolve())
     assert gripper_hashes(spec, registry).keys() == {"parallel_jaw"}
+
+
+def test_four_finger_gets_positives_the_ik_reaches(tmp_path):
+    """four_finger on the small spec's cylinder view (seed 0, its labels): positives, each reached by the analytic IK
+    with the labels' planner settings. Before its gripper.yaml declared ``planning.palm_point: tip_plane`` and the
+    flexion its workspace samples (``workspace_range``), the same view had none: most rows were crossed digits,
+    whose pads face away, and the rest missed by more than 5 mm with the palm point."""
+    from egbench.hands.gripper import Gripper
+    from egbench.interfaces import ContactSet, ObjectCloud
+    from egbench_analytic.solver import AnalyticConfig, AnalyticIKSolver
+
+    folder = REPO / "grippers" / "four_finger"
+    spec = load_spec(
+        write_spec(
+            tmp_path / "spec.yaml",
+            seed=0,
+            protocol="efficientgrasp-v2",
+            grippers=[{"name": "four_finger", "path": str(folder)}],
+            overrides={},
+            splits={"train": {"object_sets": [{"name": "primitives", "include": ["cylinder_001"]}], "views": 1}},
+            labels={"contacts_on": "complete", "candidates": 4096, "max_checked": 64, "audit": 2},
+        )
+    )
+    generate(spec, tmp_path / "out", workers=1)
+    (entry,) = read_index(tmp_path / "out")
+    arrays, _ = read_shard(tmp_path / "out" / entry["shard"])
+    positives = np.flatnonzero(arrays["checked_positive"])
+    assert len(positives) >= 1
+    gripper = Gripper.load(folder)
+    ik = AnalyticIKSolver(AnalyticConfig(**spec.spec.labels.plan.model_dump()))
+    cloud = ObjectCloud(arrays["points"].astype(float), arrays["normals"].astype(float))
+    for k in positives[:2]:
+        t = arrays["checked_tuples"][k]
+        contacts = ContactSet(arrays["label_points"][t].astype(float), arrays["label_normals"][t].astype(float), 0)
+        assert ik.solve(gripper, contacts, cloud).reachable

@@ -332,3 +332,42 @@ def test_a_direction_numerically_zero_or_overflowing_is_refused(tmp_path, value)
     _edit(folder, lambda spec: spec["fingers"][1].update(pad_normal=value))
     with pytest.raises(ConfigError, match=r"gripper.yaml:\d+ fingers.1.pad_normal: .*length must lie within"):
         Gripper.load(folder)
+
+
+def test_planning_and_workspace_range_declared_in_gripper_yaml(tmp_path):
+    """four_finger declares its palm point and the flexion its grasp workspace samples: the planner takes the palm
+    point where its settings leave it unset, the workspace samples only the declared part of each range, and the
+    hand's own workspace (what it reaches, ``Gripper.workspace``) keeps the whole range."""
+    from egbench.grasp.planning import PlanSettings
+    from egbench.hands.workspace import workspace_index
+
+    four = Gripper.load(REPO / "grippers" / "four_finger")
+    assert PlanSettings().palm_point_for(four) == "tip_plane"
+    assert PlanSettings(palm_point="palm").palm_point_for(four) == "palm"  # a suite's own setting wins
+    assert PlanSettings().palm_point_for(Gripper.load(REPO / "grippers" / "barrett_bh8_280")) == "palm"
+    flexion = four.actuator_ranges[2:, 1]
+    assert np.all(workspace_index(four).actuators[:, 2:] <= four.workspace_ranges[2:, 1]) and np.all(flexion > 1.5)
+    assert four.workspace(512)[1][:, 2:].max() > 1.5
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (lambda s: s.update(planning={"palm_point": "tips"}), r"planning.palm_point: Input should be 'palm' or"),
+        (lambda s: s.update(planning={"palm": "tip_plane"}), r"planning.palm: Extra inputs are not permitted"),
+        (
+            lambda s: s["actuators"][2].update(workspace_range=[-0.196, 1.7]),
+            r"actuators.2.workspace_range: Value error, must be \[low, high\] with low < high inside range",
+        ),
+        (
+            lambda s: s["actuators"][3].update(workspace_range=[0.3, 0.1]),
+            r"actuators.3.workspace_range: Value error, must be",
+        ),
+    ],
+)
+def test_bad_planning_or_workspace_range_is_one_line_naming_file_and_field(tmp_path, change, field):
+    folder = _copy(tmp_path, "four_finger")
+    _edit(folder, change)
+    with pytest.raises(ConfigError, match=r"four_finger/gripper.yaml:\d+ " + field) as exc:
+        Gripper.load(folder)
+    assert len(str(exc.value).splitlines()) == 1
