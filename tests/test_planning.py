@@ -151,3 +151,33 @@ def test_approach_clearance_refuses_a_finger_planned_at_its_open_stop():
     assert hand_clearance_penalties(gripper, poses, none, actuators, 0.005, 0.0).tolist() == [0, 0, 0]
     assert hand_clearance_penalties(gripper, poses, none, actuators, 0.005, 0.0, 0.005).tolist() == [1, 0, 0]
     assert "approach_clearance" not in PlanSettings().model_dump()  # left out while off: trial ids stay
+
+
+def test_clearance_violations_name_each_rule_and_sum_to_the_penalty():
+    """``hand_clearance_violations`` says which rule refuses a plan; the penalty is their sum. four_finger opened,
+    its approach straight down, an object point 4.9 cm above the table: 0.5 m up the hand is clear; 6 cm up its
+    digits reach into the table; 5 cm up the point is 1 mm in front of the palm as well. Turned to approach
+    upwards (no object), it comes from below."""
+    from egbench.grasp.reach import CLEARANCE_RULES, hand_clearance_penalties, hand_clearance_violations
+
+    gripper = _gripper("four_finger")
+    down = np.eye(4)
+    down[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    poses = np.stack([down] * 3)
+    poses[:, 2, 3] = [0.5, 0.06, 0.05]
+    point = np.array([[0.0, 0.0, 0.049]])
+    actuators = np.tile(gripper.open_actuators, (3, 1))
+    violations = hand_clearance_violations(gripper, poses, point, actuators, 0.005, 0.0)
+    assert list(violations) == list(CLEARANCE_RULES)
+    assert {rule: v.tolist() for rule, v in violations.items()} == {
+        "palm_in_object": [False, False, True],
+        "table": [False, True, True],
+        "from_below": [False, False, False],
+        "approach_clearance": [False, False, False],
+    }
+    penalties = hand_clearance_penalties(gripper, poses, point, actuators, 0.005, 0.0)
+    assert penalties.tolist() == [0, 1, 2]
+    up = np.eye(4)
+    up[2, 3] = 0.5
+    below = hand_clearance_violations(gripper, up[None], np.zeros((0, 3)), actuators[:1], 0.005, 0.0)
+    assert [rule for rule, v in below.items() if v[0]] == ["from_below"]
