@@ -33,8 +33,11 @@ def test_a_recorded_efficientgrasp_trial_holds_the_stage1_scores_and_the_propose
     scores = np.array(rrd.static("/world/object/cloud/scores", "scores"))
     colours = rrd.static("/world/object/cloud/scores", "Points3D:colors")
     cloud = np.array(rrd.static("/world/object/cloud", "Points3D:positions"))
-    # one score per point the network saw (the observed cloud: the default does not complete it), in [0, 1]
-    assert len(scores) == len(scored) == len(cloud) == len(colours) and np.allclose(scored, cloud, atol=1e-6)
+    # one score per point the network saw: the observed cloud completed by its mirror image (the default), as many
+    # points as observed, part of them observed ones
+    assert len(scores) == len(scored) == len(cloud) == len(colours)
+    observed = np.linalg.norm(scored[:, None] - cloud[None], axis=2).min(axis=1) < 1e-6
+    assert 0.25 < observed.mean() < 1
     assert rrd.static("/world/object/cloud/scores", "label") == ["stage-1 score"]
     assert ((scores >= 0) & (scores <= 1)).all() and scores.std() > 0
     # coloured from the lowest score (dark purple) to the highest (yellow)
@@ -44,7 +47,7 @@ def test_a_recorded_efficientgrasp_trial_holds_the_stage1_scores_and_the_propose
     strips = rrd.static("/world/object/contacts/proposed", "LineStrips3D:strips")
     assert strips and all(len(s) == 4 for s in strips)
     vertices = np.array([v for s in strips for v in s])
-    assert np.linalg.norm(vertices[:, None] - cloud[None], axis=2).min(axis=1).max() < 1e-6
+    assert np.linalg.norm(vertices[:, None] - scored[None], axis=2).min(axis=1).max() < 1e-6
     (text,) = rrd.static("/summary", "TextDocument:text")
     assert "stage-1 score per point" in text
 

@@ -139,9 +139,9 @@ def eval_pssn(
             "gives the generator; sets matched by position)"
         ),
     ] = "label",
-    complete: Annotated[str, typer.Option(help="with --cloud observed: none or mirror (the generator's option)")] = (
-        "none"
-    ),
+    complete: Annotated[
+        str, typer.Option(help="with --cloud observed: none or mirror (the generator's option; its default is mirror)")
+    ] = "none",
     markdown: Annotated[bool, typer.Option("--markdown", help="print the table as Markdown")] = False,
     threads: Annotated[int, typer.Option(min=1, help="torch threads")] = 1,
     k: Annotated[

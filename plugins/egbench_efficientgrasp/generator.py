@@ -52,9 +52,10 @@ class EfficientGraspConfig(BaseModel):
         "(blend); gqs by default while the network's own ranking measures worse in trials (docs/efficientgrasp.md)",
     )
     complete: Completion = Field(
-        "none",
-        description="'mirror': add the observed points reflected through the object's estimated vertical axis "
-        "(where the normals' lines meet), so that the network can pick contacts on the side the camera does not see",
+        "mirror",
+        description="'mirror' (default): add the observed points reflected through the object's estimated vertical "
+        "axis (where the normals' lines meet), so that contacts can lie on the side the camera does not see, as on "
+        "the whole-surface clouds the network was trained on; 'none': the observed cloud alone",
     )
 
 
