@@ -2,6 +2,7 @@
 trials."""
 
 import shutil
+import sqlite3
 
 import numpy as np
 import pytest
@@ -256,6 +257,19 @@ def test_validate_executes_positives_and_negatives_through_trials(dataset, tmp_p
     assert (tmp_path / "parallel_jaw" / "results.sqlite").is_file()
     suite = yaml.safe_load((tmp_path / "parallel_jaw" / "suite.yaml").read_text())
     assert suite["seed"] == 3 and suite["trials_per_object"] == 1 and suite["generators"][0]["name"] == "dataset"
+
+
+def test_validate_with_the_learned_ik_keeps_its_own_run_and_refuses_an_unknown_solver(dataset, tmp_path):
+    _, out = dataset
+    result = egbench("data", "validate", out, "--samples", "1", "--gripper", "parallel_jaw", "--ik", "sac")
+    assert result.returncode == 0, result.stderr
+    run = out / "validation-sac" / "parallel_jaw"
+    suite = yaml.safe_load((run / "suite.yaml").read_text())
+    assert [s["name"] for s in suite["ik_solvers"]] == ["sac"]
+    with sqlite3.connect(run / "results.sqlite") as db:
+        assert {ik for (ik,) in db.execute("SELECT ik_solver FROM trials")} == {"sac"}
+    bad = egbench("data", "validate", out, "--ik", "newton", "--out", tmp_path)
+    assert bad.returncode != 0 and bad.stderr.strip() == "egbench: error: --ik newton: one of analytic, sac", bad.stderr
 
 
 def test_small_medium_and_paper_specs_validate(registry, shared_assets, monkeypatch):

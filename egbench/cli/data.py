@@ -109,13 +109,18 @@ def validate(
     directory: Annotated[Path, typer.Argument(help="dataset directory")],
     samples: Annotated[int, typer.Option(min=1, help="stored sets of each kind executed per gripper")] = 8,
     gripper: Annotated[list[str] | None, typer.Option(help="only these grippers")] = None,
-    out: Annotated[Path | None, typer.Option(help="run directory (default: DIR/validation)")] = None,
+    out: Annotated[
+        Path | None, typer.Option(help="run directory (default: DIR/validation, DIR/validation-sac)")
+    ] = None,
     workers: Annotated[int, typer.Option(min=1)] = 1,
+    ik: Annotated[str, typer.Option(help="IK solver: analytic or sac (the shipped policies)")] = "analytic",
 ) -> None:
     """Execute stored positives and negatives in the dataset's simulator through the trial protocol (replayed by
-    the ``dataset`` contact generator, analytic IK) and compare how often each lifts the object."""
+    the ``dataset`` contact generator, analytic IK unless --ik says sac) and compare how often each lifts the
+    object."""
     from egbench.cli import _console
     from egbench.dataset.validate import render_validation, run_validation
 
-    rates = run_validation(directory, samples, out or directory / "validation", gripper, workers)
+    default_out = directory / ("validation" if ik == "analytic" else f"validation-{ik}")
+    rates = run_validation(directory, samples, out or default_out, gripper, workers, ik)
     _console().print(render_validation(rates))

@@ -35,8 +35,14 @@ def sample_views(directory: Path, samples: int, grippers: list[str] | None = Non
     return chosen
 
 
-def validation_suite(directory: Path, gripper: str, views: list[dict[str, Any]]) -> dict[str, Any]:
-    """A suite (as data) that executes the first stored positive, negative and reachable negative of each view.
+IK_SOLVERS = ("analytic", "sac")  # solvers that take the labels' planner settings (both are PlanSettings)
+
+
+def validation_suite(
+    directory: Path, gripper: str, views: list[dict[str, Any]], ik_solver: str = "analytic"
+) -> dict[str, Any]:
+    """A suite (as data) that executes the first stored positive, negative and reachable negative of each view,
+    through ``ik_solver`` given the planner settings the labels accepted with.
 
     A trial's seed is the view's (dataset seed, object set, object, trial index = view index), so it observes the
     stored view; trials_per_object covers the highest view index, and trials of views outside the sample are left
@@ -70,8 +76,9 @@ def validation_suite(directory: Path, gripper: str, views: list[dict[str, Any]])
         "generators": [
             {"name": "dataset", "options": {"directory": str(directory), "kind": kind, "pick": 0}} for kind in KINDS
         ],
-        # The analytic IK with the planner settings the labels accepted with: a positive it refuses is a labelling bug.
-        "ik_solvers": [{"name": "analytic", "options": spec.get("labels", {}).get("plan", {})}],
+        # The planner settings the labels accepted with: a positive the analytic IK refuses is a labelling bug; one
+        # that only the learned IK misses measures the learned IK.
+        "ik_solvers": [{"name": ik_solver, "options": spec.get("labels", {}).get("plan", {})}],
         "object_sets": list(set_refs.values()),
         "trials_per_object": 1 + max(e["view"] for e in views),
         "protocol": spec["protocol"],
@@ -86,7 +93,12 @@ class ValidationRates:
 
 
 def run_validation(
-    directory: Path, samples: int, out_dir: Path, grippers: list[str] | None = None, workers: int = 1
+    directory: Path,
+    samples: int,
+    out_dir: Path,
+    grippers: list[str] | None = None,
+    workers: int = 1,
+    ik_solver: str = "analytic",
 ) -> ValidationRates:
     """Run each gripper's validation suite into ``out_dir/<gripper>`` (resumable) and collect the lift rates."""
     import yaml
@@ -96,20 +108,22 @@ def run_validation(
     from egbench.results.runner import run_suite
     from egbench.results.store import ResultStore
 
+    if ik_solver not in IK_SOLVERS:
+        raise ConfigError(f"--ik {ik_solver}: one of {', '.join(IK_SOLVERS)}")
     out_dir = Path(out_dir)
     rows, specs = [], {}
     for gripper, views in sample_views(directory, samples, grippers).items():
         run_dir = out_dir / gripper
         run_dir.mkdir(parents=True, exist_ok=True)
         suite_path = run_dir / "suite.yaml"
-        suite_path.write_text(yaml.safe_dump(validation_suite(directory, gripper, views), sort_keys=False))
+        suite_path.write_text(yaml.safe_dump(validation_suite(directory, gripper, views, ik_solver), sort_keys=False))
         run_suite(load_suite(suite_path), run_dir, Registry.default(), workers=workers, record=False)
         store = ResultStore(run_dir, create=False)
         try:
             sampled = {(e["object_set"], e["object_name"], e["view"]) for e in views}
             for row in store.rows():
                 spec = store.spec(row["trial_id"])
-                if (spec.object_set, spec.object_name, spec.trial_index) in sampled:
+                if spec.ik_solver == ik_solver and (spec.object_set, spec.object_name, spec.trial_index) in sampled:
                     rows.append(row)
                     specs[row["trial_id"]] = spec
         finally:
