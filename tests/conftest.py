@@ -9,6 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from egbench_mujoco.gl import choose_gl_backend
+
+# Before any test imports mujoco itself: MuJoCo fixes its GL backend at import, and a test that imported it first
+# would leave later trials in this process unable to render headless (the outcome then depends on test order).
+choose_gl_backend()
+
 REPO = Path(__file__).resolve().parents[1]
 SHARED_ASSETS = REPO.parent / "shared" / "assets"
 
