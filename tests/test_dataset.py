@@ -259,13 +259,14 @@ def test_validate_executes_positives_and_negatives_through_trials(dataset, tmp_p
     assert suite["seed"] == 3 and suite["trials_per_object"] == 1 and suite["generators"][0]["name"] == "dataset"
 
 
-def test_validate_with_the_learned_ik_keeps_its_own_run_and_refuses_an_unknown_solver(dataset, tmp_path):
+def test_validate_with_the_learned_ik_alone_keeps_its_own_run_and_refuses_an_unknown_solver(dataset, tmp_path):
     _, out = dataset
-    result = egbench("data", "validate", out, "--samples", "1", "--gripper", "parallel_jaw", "--ik", "sac")
+    result = egbench("data", "validate", out, "--samples", "1", "--gripper", "parallel_jaw", "--ik", "sac", "--ik-only")
     assert result.returncode == 0, result.stderr
-    run = out / "validation-sac" / "parallel_jaw"
+    run = out / "validation-sac-ik-only" / "parallel_jaw"
     suite = yaml.safe_load((run / "suite.yaml").read_text())
-    assert [s["name"] for s in suite["ik_solvers"]] == ["sac"]
+    ((solver),) = suite["ik_solvers"]
+    assert solver["name"] == "sac" and solver["options"]["rigid_candidates"] is False  # the labels' rows left out
     with sqlite3.connect(run / "results.sqlite") as db:
         assert {ik for (ik,) in db.execute("SELECT ik_solver FROM trials")} == {"sac"}
     bad = egbench("data", "validate", out, "--ik", "newton", "--out", tmp_path)

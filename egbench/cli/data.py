@@ -114,6 +114,14 @@ def validate(
     ] = None,
     workers: Annotated[int, typer.Option(min=1)] = 1,
     ik: Annotated[str, typer.Option(help="IK solver: analytic or sac (the shipped policies)")] = "analytic",
+    ik_only: Annotated[
+        bool,
+        typer.Option(
+            "--ik-only",
+            help="execute the solver's own solutions only, not the labels' workspace rows (rigid_candidates off): "
+            "compares IK solvers",
+        ),
+    ] = False,
 ) -> None:
     """Execute stored positives and negatives in the dataset's simulator through the trial protocol (replayed by
     the ``dataset`` contact generator, analytic IK unless --ik says sac) and compare how often each lifts the
@@ -121,6 +129,6 @@ def validate(
     from egbench.cli import _console
     from egbench.dataset.validate import render_validation, run_validation
 
-    default_out = directory / ("validation" if ik == "analytic" else f"validation-{ik}")
-    rates = run_validation(directory, samples, out or default_out, gripper, workers, ik)
+    name = "validation" + ("" if ik == "analytic" else f"-{ik}") + ("-ik-only" if ik_only else "")
+    rates = run_validation(directory, samples, out or directory / name, gripper, workers, ik, ik_only)
     _console().print(render_validation(rates))

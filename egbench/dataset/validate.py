@@ -39,10 +39,11 @@ IK_SOLVERS = ("analytic", "sac")  # solvers that take the labels' planner settin
 
 
 def validation_suite(
-    directory: Path, gripper: str, views: list[dict[str, Any]], ik_solver: str = "analytic"
+    directory: Path, gripper: str, views: list[dict[str, Any]], ik_solver: str = "analytic", ik_only: bool = False
 ) -> dict[str, Any]:
     """A suite (as data) that executes the first stored positive, negative and reachable negative of each view,
-    through ``ik_solver`` given the planner settings the labels accepted with.
+    through ``ik_solver`` given the planner settings the labels accepted with; ``ik_only``: without the labels'
+    own workspace rows competing (``rigid_candidates`` off), so the solver's solutions alone are executed.
 
     A trial's seed is the view's (dataset seed, object set, object, trial index = view index), so it observes the
     stored view; trials_per_object covers the highest view index, and trials of views outside the sample are left
@@ -68,6 +69,9 @@ def validation_suite(
         )
         if e["object_name"] not in ref["include"]:
             ref["include"].append(e["object_name"])
+    plan = dict(spec.get("labels", {}).get("plan", {}))
+    if ik_only:
+        plan["rigid_candidates"] = False
     return {
         "name": f"validate-{spec['name']}-{gripper}",
         "seed": spec["seed"],
@@ -76,9 +80,9 @@ def validation_suite(
         "generators": [
             {"name": "dataset", "options": {"directory": str(directory), "kind": kind, "pick": 0}} for kind in KINDS
         ],
-        # The planner settings the labels accepted with: a positive the analytic IK refuses is a labelling bug; one
-        # that only the learned IK misses measures the learned IK.
-        "ik_solvers": [{"name": ik_solver, "options": spec.get("labels", {}).get("plan", {})}],
+        # The planner settings the labels accepted with: a positive the analytic IK refuses is a labelling bug. With
+        # the labels' rows competing every solver reaches what the labels call reachable; ik_only compares solvers.
+        "ik_solvers": [{"name": ik_solver, "options": plan}],
         "object_sets": list(set_refs.values()),
         "trials_per_object": 1 + max(e["view"] for e in views),
         "protocol": spec["protocol"],
@@ -99,6 +103,7 @@ def run_validation(
     grippers: list[str] | None = None,
     workers: int = 1,
     ik_solver: str = "analytic",
+    ik_only: bool = False,
 ) -> ValidationRates:
     """Run each gripper's validation suite into ``out_dir/<gripper>`` (resumable) and collect the lift rates."""
     import yaml
@@ -116,7 +121,9 @@ def run_validation(
         run_dir = out_dir / gripper
         run_dir.mkdir(parents=True, exist_ok=True)
         suite_path = run_dir / "suite.yaml"
-        suite_path.write_text(yaml.safe_dump(validation_suite(directory, gripper, views, ik_solver), sort_keys=False))
+        suite_path.write_text(
+            yaml.safe_dump(validation_suite(directory, gripper, views, ik_solver, ik_only), sort_keys=False)
+        )
         run_suite(load_suite(suite_path), run_dir, Registry.default(), workers=workers, record=False)
         store = ResultStore(run_dir, create=False)
         try:
