@@ -6,7 +6,7 @@ import shutil
 
 import numpy as np
 import pytest
-from conftest import require_learning, write_suite
+from conftest import REPO, require_learning, write_suite
 
 require_learning("torch", "torchrl", "gymnasium")
 
@@ -203,6 +203,14 @@ def test_a_policy_for_another_version_of_the_gripper_is_refused_in_one_line(shor
     assert "\n" not in str(info.value)
     with pytest.raises(ConfigError, match="no SAC policy at"):
         Policy.load(tmp_path / "missing.pt", gripper_by_name_or_folder(str(folder)))
+
+
+@pytest.mark.parametrize(
+    "name", sorted(p.name for p in (REPO / "grippers").iterdir() if (p / "gripper.yaml").is_file())
+)
+def test_every_built_in_gripper_has_a_shipped_policy_for_its_folder_as_it_is_now(name):
+    """A gripper folder edited without retraining its policy would leave `sac` refusing that gripper."""
+    Policy.load(shipped_policy_path(name), gripper_by_name_or_folder(name))
 
 
 def test_the_sac_solver_plans_with_the_shipped_policy(registry):
