@@ -371,3 +371,32 @@ def test_bad_planning_or_workspace_range_is_one_line_naming_file_and_field(tmp_p
     with pytest.raises(ConfigError, match=r"four_finger/gripper.yaml:\d+ " + field) as exc:
         Gripper.load(folder)
     assert len(str(exc.value).splitlines()) == 1
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "parallel_jaw", "four_finger", "ruth"])
+def test_batched_frames_equal_a_joint_by_joint_chain_bit_for_bit(name):
+    """``UrdfTree.frames`` computes every revolute joint's rotation in one pass: each link frame must still be the
+    chain T_parent @ T_origin @ motion(q), joint by joint, to the last bit (the IK's plans depend on it)."""
+    from egbench.geometry import axis_angle_matrices
+
+    g = Gripper.load(REPO / "grippers" / name)
+    lo, hi = g.actuator_ranges.T
+    actuators = lo + (hi - lo) * np.random.default_rng(3).random((7, len(lo)))
+    q = g.joint_values(actuators)
+    tree = g.tree
+    column = {j: i for i, j in enumerate(tree.movable_joints)}
+    expected = {tree.root_link: np.broadcast_to(np.eye(4), (len(q), 4, 4))}
+    for j in tree.joints:
+        T = expected[j.parent] @ j.T_origin
+        if j.kind != "fixed":
+            motion = np.broadcast_to(np.eye(4), (len(q), 4, 4)).copy()
+            if j.kind == "prismatic":
+                motion[:, :3, 3] = q[:, column[j.name]][:, None] * j.axis
+            else:
+                motion[:, :3, :3] = axis_angle_matrices(j.axis, q[:, column[j.name]])
+            T = T @ motion
+        expected[j.child] = T
+    frames = tree.frames(q)
+    assert frames.keys() == expected.keys()
+    for link, T in expected.items():
+        assert np.array_equal(frames[link], T), link

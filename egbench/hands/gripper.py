@@ -223,12 +223,16 @@ class Gripper:
         forward-kinematics pass: (B, A) → ((B, N, 3), (B, N, 3))."""
         frames = self.link_transforms(actuators)
         R, t, fingers = self._tip_terms
-        tips, normals = [], []
-        for link, tip, pad in fingers:
+        RT = R.T
+        B = len(next(iter(frames.values())))
+        # written into the outputs finger by finger (np.stack of the per-finger arrays costs ~20 µs a call)
+        tips, normals = np.empty((B, len(fingers), 3)), np.empty((B, len(fingers), 3))
+        for i, (link, tip, pad) in enumerate(fingers):
             T = frames[link]
-            tips.append((T[:, :3, :3] @ tip + T[:, :3, 3]) @ R.T + t)
-            normals.append((T[:, :3, :3] @ pad) @ R.T)
-        return np.stack(tips, axis=1), np.stack(normals, axis=1)
+            rotation = T[:, :3, :3]
+            tips[:, i] = (rotation @ tip + T[:, :3, 3]) @ RT + t
+            normals[:, i] = (rotation @ pad) @ RT
+        return tips, normals
 
     @cached_property
     def _tip_terms(self) -> tuple[np.ndarray, np.ndarray, list[tuple[str, np.ndarray, np.ndarray]]]:

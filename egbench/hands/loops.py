@@ -45,11 +45,16 @@ class LoopSolver:
         index = {name: i for i, name in enumerate(tree.movable_joints)}
         self._driven = [index[j] for j in driven_joints]
         self._passive = [index[j] for j in passive_joints]
+        # the driven columns as a slice where they are consecutive (the usual case): a view, not a fancy index
+        d = self._driven
+        self._driven_columns = slice(d[0], d[-1] + 1) if d and d == list(range(d[0], d[-1] + 1)) else d
+        self._n_movable = len(tree.movable_joints)
 
     def joint_values(self, actuators: np.ndarray) -> np.ndarray:
         """Every movable joint (``movable_joints`` order) for actuator values (B, A) → (B, M), closed loops
         closed by Gauss-Newton over the passive joints."""
-        actuators = np.atleast_2d(np.asarray(actuators, float))
+        if not isinstance(actuators, np.ndarray) or actuators.ndim != 2 or actuators.dtype != np.float64:
+            actuators = np.atleast_2d(np.asarray(actuators, float))
         q = self._open_chain(actuators)
         if self.loops and self.passive_joints:
             passive = self._passive
@@ -74,8 +79,8 @@ class LoopSolver:
 
     def _open_chain(self, actuators: np.ndarray) -> np.ndarray:
         """Driven joints at their coupling targets, passive joints at zero: (B, A) → (B, M)."""
-        q = np.zeros((len(actuators), len(self.tree.movable_joints)))
-        q[:, self._driven] = joint_targets(self.coupling, actuators)
+        q = np.zeros((len(actuators), self._n_movable))
+        q[:, self._driven_columns] = joint_targets(self.coupling, actuators)
         return q
 
     def _wrap_into_limits(self, q_passive: np.ndarray) -> np.ndarray:

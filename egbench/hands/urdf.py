@@ -157,6 +157,7 @@ def _parse_with_lines(path: Path) -> tuple[ET.Element, dict[ET.Element, int]]:
 
 
 _EYE3 = np.eye(3)
+_DIAG4 = [0, 1, 2, 3]
 
 
 @dataclasses.dataclass
@@ -269,24 +270,47 @@ class UrdfTree:
                 terms[j.name] = (K, K @ K)
         return terms
 
+    @cached_property
+    def _frame_steps(self) -> tuple[list[tuple[str, str, np.ndarray, str, int, np.ndarray]], list[int], np.ndarray]:
+        """What ``frames`` needs, looked up once (the IK evaluates the kinematics ~50 000 times per trial, and the
+        lookups cost a few µs per joint each time): per joint in order (parent, child, T_origin, kind, column —
+        into q for a prismatic joint, into the rotations for a revolute one — axis); the q columns of the revolute
+        joints; their Rodrigues terms K and K @ K stacked (J, 2, 3, 3)."""
+        column, terms = self._column, self._motion_terms
+        steps, revolute = [], []
+        for j in self.joints:
+            if j.name in terms:
+                steps.append((j.parent, j.child, j.T_origin, j.kind, len(revolute), j.axis))
+                revolute.append(column[j.name])
+            else:
+                steps.append((j.parent, j.child, j.T_origin, j.kind, column.get(j.name, -1), j.axis))
+        stacked = np.array([terms[j.name] for j in self.joints if j.name in terms]).reshape(-1, 2, 3, 3)
+        return steps, revolute, stacked
+
     def frames(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """Link frames in the root frame for movable-joint values (B, M) in ``movable_joints`` order."""
-        B, column, terms = len(q), self._column, self._motion_terms
+        B = len(q)
+        steps, revolute, KK = self._frame_steps
         identity = np.zeros((B, 4, 4))
-        identity[:, [0, 1, 2, 3], [0, 1, 2, 3]] = 1.0
+        identity[:, _DIAG4, _DIAG4] = 1.0
+        # Every revolute joint's motion at once: Rodrigues' formula (axis_angle_matrices with the axis terms computed
+        # once) is elementwise, so one pass over (B, J, 3, 3) gives each element by the same operations as a pass
+        # per joint, bit for bit, at a fifth of the calls.
+        motions = np.zeros((B, len(revolute), 4, 4))
+        if revolute:
+            value = q[:, revolute]
+            s = np.sin(value)[:, :, None, None]
+            c = np.cos(value)[:, :, None, None]
+            motions[:, :, 3, 3] = 1.0
+            motions[:, :, :3, :3] = _EYE3 + s * KK[:, 0] + (1 - c) * KK[:, 1]
         frames = {self.root_link: identity}
-        for j in self.joints:
-            T = frames[j.parent] @ j.T_origin
-            if j.kind != "fixed":
-                value = q[:, column[j.name]]
+        for parent, child, T_origin, kind, column, axis in steps:
+            T = frames[parent] @ T_origin
+            if kind == "prismatic":
                 motion = identity.copy()
-                if j.kind == "prismatic":
-                    motion[:, :3, 3] = value[:, None] * j.axis
-                else:  # axis_angle_matrices with the axis terms computed once
-                    K, KK = terms[j.name]
-                    s = np.sin(value)[:, None, None]
-                    c = np.cos(value)[:, None, None]
-                    motion[:, :3, :3] = _EYE3 + s * K + (1 - c) * KK
+                motion[:, :3, 3] = q[:, column][:, None] * axis
                 T = T @ motion
-            frames[j.child] = T
+            elif kind != "fixed":
+                T = T @ motions[:, column]
+            frames[child] = T
         return frames
