@@ -181,3 +181,51 @@ def test_clearance_violations_name_each_rule_and_sum_to_the_penalty():
     up[2, 3] = 0.5
     below = hand_clearance_violations(gripper, up[None], np.zeros((0, 3)), actuators[:1], 0.005, 0.0)
     assert [rule for rule, v in below.items() if v[0]] == ["from_below"]
+
+
+def test_lazy_scores_rank_first_what_scoring_every_candidate_ranks_first_ties_included():
+    from egbench.grasp.planning import _lazy_scores
+
+    rng = np.random.default_rng(5)
+    for trial in range(200):
+        n = int(rng.integers(1, 120))
+        fits = [float(x) for x in rng.choice(rng.random(max(1, n // 3)) * 0.05, n)]  # many exact ties
+        pen = rng.choice([0.0, 1.0, 2.0], n, p=[0.6, 0.3, 0.1]) * (trial % 3 != 0)  # some runs unpenalised
+
+        def penalties(rows, pen=pen):
+            return pen[rows]
+
+        full = sorted(((fits[i] + float(pen[i]), i) for i in range(n)), key=lambda c: c[0])
+        for top in (1, 3, 7):
+            lazy = _lazy_scores(fits, penalties, top)
+            ranked = sorted(lazy.items(), key=lambda c: c[1])[:top]
+            assert [(s, i) for i, s in ranked] == full[:top]
+    assert _lazy_scores([float("nan"), 0.1], lambda rows: np.zeros(len(rows)), 1).keys() == {0, 1}
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "parallel_jaw"])
+def test_the_best_aligned_candidates_are_the_head_of_the_full_ranking(name):
+    """``aligned_candidates(top=k)`` scores only the candidates that can rank in the first k: those must be exactly
+    the first k of the full ranking, also where the best fits are penalised (a set near the sphere's base makes
+    the hand reach into the table)."""
+    from egbench.grasp.planning import PlanSettings, WristPlanner
+    from egbench.grasp.reach import contact_plane_normal
+
+    gripper = _gripper(name)
+    cloud, T = _sphere_cloud(0.035)
+    n = gripper.n_fingers
+    penalised = 0
+    for latitude, turn in [(0, 0), (20, 15), (-15, 40), (-50, 70), (-70, 100), (60, 10)]:
+        lat, yaw = np.deg2rad(latitude), np.deg2rad(turn + np.arange(n) * 360 / n)
+        normals = np.stack([np.cos(lat) * np.cos(yaw), np.cos(lat) * np.sin(yaw), np.full(n, np.sin(lat))], axis=1)
+        contacts = ContactSet(apply(T, 0.035 * normals), normals, 1.0)
+        n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
+        planner = WristPlanner(PlanSettings())
+        full = planner.aligned_candidates(gripper, contacts, cloud, n_world)
+        penalised += full[0][0] >= 1.0
+        for top in (1, 3, 10):
+            head = planner.aligned_candidates(gripper, contacts, cloud, n_world, top=top)
+            assert len(head) == top
+            for a, b in zip(head, full[:top], strict=True):
+                assert a[0] == b[0] and a[1] == b[1] and a[2] == b[2] and np.array_equal(a[3], b[3])
+    assert penalised > 0  # the case where the lazy scoring must look past the best fits was exercised

@@ -198,10 +198,10 @@ class WristPlanner:
         start = time.perf_counter()
         cfg = self.config
         n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
-        aligned = self.aligned_candidates(gripper, contacts, cloud, n_world)
+        aligned = self.aligned_candidates(gripper, contacts, cloud, n_world, top=cfg.refine)
 
         best = None
-        for _, order, row, T0 in aligned[: cfg.refine]:
+        for _, order, row, T0 in aligned:
             target, outward = contacts.points[order], contacts.normals[order]
             T, a = actuate(target, outward, n_world, row, T0)
             candidate = self.assess(gripper, order, row, T, a, contacts, cloud.points)
@@ -226,7 +226,7 @@ class WristPlanner:
         for i, contacts in enumerate(sets):
             n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
             normals.append(n_world)
-            for _, order, row, T0 in self.aligned_candidates(gripper, contacts, cloud, n_world)[: cfg.refine]:
+            for _, order, row, T0 in self.aligned_candidates(gripper, contacts, cloud, n_world, top=cfg.refine):
                 jobs.append((i, order, row, T0, n_world))
         T, a = actuate_many(
             np.stack([sets[i].points[order] for i, order, *_ in jobs]),
@@ -343,9 +343,10 @@ class WristPlanner:
         )
 
     def aligned_candidates(
-        self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud, n_world: np.ndarray
+        self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud, n_world: np.ndarray, top: int | None = None
     ) -> list[tuple[float, list[int], int, np.ndarray]]:
-        """Workspace rows rigidly aligned to the contacts, best first: (score, finger order, row, T_palm_world)."""
+        """Workspace rows rigidly aligned to the contacts, best first: (score, finger order, row, T_palm_world).
+        With ``top``, the first ``top`` of that list only, the same entries, computed with less work."""
         cfg = self.config
         index = workspace_index(gripper, cfg.workspace_rows)
         candidates = align_to_workspace(
@@ -358,22 +359,26 @@ class WristPlanner:
             assignment=cfg.assignment,
             palm_point=cfg.palm_point_for(gripper),
         )
-        # The clearance of every candidate in one batched pass (the same rule as ``penalty``, per candidate).
-        penalties = hand_clearance_penalties(
-            gripper,
-            np.stack([c.T_palm_world for c in candidates]),
-            cloud.points,
-            index.actuators[np.array([c.row for c in candidates])],
-            cfg.palm_clearance,
-            cfg.table_clearance,
-            cfg.approach_clearance,
-        )
-        aligned = [
-            (float(c.fit + cfg.normal_weight * c.misfit) + float(p), c.order, c.row, c.T_palm_world)
-            for c, p in zip(candidates, penalties, strict=True)
-        ]
+        fits = [float(c.fit + cfg.normal_weight * c.misfit) for c in candidates]
+        T = np.stack([c.T_palm_world for c in candidates])
+        actuators = index.actuators[np.array([c.row for c in candidates])]
+
+        def penalties(rows: np.ndarray) -> np.ndarray:
+            # the clearance of many candidates in one batched pass (the same rule as ``penalty``, per candidate)
+            return hand_clearance_penalties(
+                gripper,
+                T[rows],
+                cloud.points,
+                actuators[rows],
+                cfg.palm_clearance,
+                cfg.table_clearance,
+                cfg.approach_clearance,
+            )
+
+        scores = _lazy_scores(fits, penalties, top)
+        aligned = [(scores[i], candidates[i].order, candidates[i].row, candidates[i].T_palm_world) for i in scores]
         aligned.sort(key=lambda c: c[0])
-        return aligned
+        return aligned if top is None else aligned[:top]
 
     def penalty(self, gripper: Gripper, T_palm_world: np.ndarray, cloud: ObjectCloud, actuators: np.ndarray) -> float:
         """Positive when the palm would sit in the object, the hand (as planned and as opened for the approach)
@@ -388,3 +393,30 @@ class WristPlanner:
             cfg.table_clearance,
             cfg.approach_clearance,
         )
+
+
+def _lazy_scores(fits: list[float], penalties: Callable[[np.ndarray], np.ndarray], top: int | None) -> dict[int, float]:
+    """Score fit + penalty of the candidates a stable sort by score puts first: {index: score}, every candidate
+    without ``top``, else at least those ``top`` (in index order, so a stable sort of the items ranks them as a
+    stable sort of all). Penalties (each ≥ 0, the clearance checks, most of a candidate's cost) are computed best fit
+    first, a batch at a time, until the ``top``-th best score so far is below every remaining fit: a candidate's
+    score is never below its fit (fit + p ≥ fit in floating point for p ≥ 0), so none of the rest can rank in front
+    of it, ties included (they would need an equal score and come later in the sort anyway only if their index is
+    larger: hence strictly below). The scores are those of evaluating all: each candidate's penalty is computed on
+    its own row of a batch, whichever rows share it."""
+    n = len(fits)
+    if top is None or top >= n or any(f != f for f in fits):  # NaN: no order to rely on, so everything
+        rows = np.arange(n)
+        return {int(i): fit + float(p) for i, fit, p in zip(rows, fits, penalties(rows), strict=True)}
+    by_fit = sorted(range(n), key=fits.__getitem__)  # stable: ties in index order
+    scores: dict[int, float] = {}
+    done, batch = 0, max(16, 2 * top)
+    while done < n:
+        rows = np.array(by_fit[done : done + batch])
+        for i, p in zip(rows.tolist(), penalties(rows), strict=True):
+            scores[i] = fits[i] + float(p)
+        done += len(rows)
+        batch *= 4
+        if done < n and sorted(scores.values())[top - 1] < fits[by_fit[done]]:
+            break
+    return dict(sorted(scores.items()))

@@ -86,14 +86,14 @@ def align_to_workspace(
         return _aligned(
             gripper, index, points, outward_normals, n_world, rows, np.array(orders), palm_weight, palm_point
         )
-    out = []
-    for perm in itertools.permutations(range(gripper.n_fingers)):
-        target = points[list(perm)]
-        _, rows = index.tree.query(index.signature(target), k=k)
-        rows = np.atleast_1d(rows)
-        orders = np.broadcast_to(np.array(perm), (len(rows), len(perm)))
-        out += _aligned(gripper, index, points, outward_normals, n_world, rows, orders, palm_weight, palm_point)
-    return out
+    # every finger order's nearest rows aligned in one batched pass (row by row the same arithmetic as a pass per
+    # order, ~6 µs of numpy call overhead per order and array saved)
+    perms = list(itertools.permutations(range(gripper.n_fingers)))
+    targets = points[np.array(perms)]  # (N!, N, 3)
+    _, rows = index.tree.query(index.signature(targets), k=k)
+    rows = np.asarray(rows).reshape(len(perms), -1)
+    orders = np.repeat(np.array(perms), rows.shape[1], axis=0)
+    return _aligned(gripper, index, points, outward_normals, n_world, rows.ravel(), orders, palm_weight, palm_point)
 
 
 def matched_order(tips: np.ndarray, points: np.ndarray) -> list[int]:
