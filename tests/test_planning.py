@@ -229,3 +229,34 @@ def test_the_best_aligned_candidates_are_the_head_of_the_full_ranking(name):
             for a, b in zip(head, full[:top], strict=True):
                 assert a[0] == b[0] and a[1] == b[1] and a[2] == b[2] and np.array_equal(a[3], b[3])
     assert penalised > 0  # the case where the lazy scoring must look past the best fits was exercised
+
+
+def test_the_direct_trf_call_gives_least_squares_result_bit_for_bit_on_the_ik_problem():
+    """The default IK calls scipy's ``trf`` without ``least_squares``' per-evaluation layer: on the kinematics' own
+    problems (fingertips to targets, some beyond reach so that bounds are active) the solution must be the same,
+    to the last bit."""
+    from scipy.optimize._lsq.trf import trf
+
+    from egbench.grasp.planning import _least_squares_direct, _least_squares_public, _trf
+
+    assert _trf() is trf  # the scipy installed here passes the self-check, so the IK takes the direct path
+    gripper = _gripper("barrett_bh8_280")
+    lo, hi = gripper.actuator_ranges.T
+    rng = np.random.default_rng(2)
+    at_bound = 0
+    for _ in range(6):
+        targets = gripper.fingertips_palm((lo + (hi - lo) * rng.uniform(-0.2, 1.2, len(lo)))[None])[0]
+
+        def fun(x, targets=targets):
+            return (gripper.fingertips_palm(x[None])[0] - targets).ravel()
+
+        def jac(x, targets=targets):
+            h = np.where(x + 1e-6 > hi, -1e-6, 1e-6)
+            F = (gripper.fingertips_palm(np.vstack([x, x + np.diag(h)])) - targets).reshape(len(x) + 1, -1)
+            return ((F[1:] - F[0]) / h[:, None]).T
+
+        x0 = lo + (hi - lo) * rng.uniform(0, 1, len(lo))
+        public = _least_squares_public(fun, jac, x0, lo, hi, 60)
+        assert np.array_equal(_least_squares_direct(trf, fun, jac, x0, lo, hi, 60), public)
+        at_bound += np.any(np.isclose(public, lo) | np.isclose(public, hi))
+    assert at_bound > 0

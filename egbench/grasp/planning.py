@@ -21,6 +21,7 @@ below); reachable when the violations are none and the residual is within ``tole
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections.abc import Callable
 from typing import ClassVar, Literal
@@ -158,15 +159,92 @@ def bounded_least_squares(residuals_batch, x0: np.ndarray, lower: np.ndarray, up
         F = residuals_batch(np.vstack([x, x + np.diag(h)]))
         return ((F[1:] - F[0]) / h[:, None]).T
 
-    sol = least_squares(
-        lambda x: residuals_batch(x[None])[0],
-        np.clip(x0, lower, upper),
-        jac=jacobian,
-        bounds=(lower, upper),
-        max_nfev=max_nfev,
-        x_scale="jac",
+    return _least_squares(
+        lambda x: residuals_batch(x[None])[0], jacobian, np.clip(x0, lower, upper), lower, upper, max_nfev
     )
-    return sol.x
+
+
+def _least_squares_public(fun, jac, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int) -> np.ndarray:
+    return least_squares(fun, x0, jac=jac, bounds=(lower, upper), max_nfev=max_nfev, x_scale="jac").x
+
+
+def _least_squares_direct(trf, fun, jac, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int):
+    """What ``least_squares(fun, x0, jac=jac, bounds=(lower, upper), max_nfev=max_nfev, x_scale="jac").x`` does for
+    the IK's problems (dense Jacobian, linear loss, default tolerances, 'trf'), without the per-evaluation layer of
+    scipy's ``VectorFunction`` (~60 µs of ~250 per evaluation, the IK evaluating ~1500 times per trial): the same
+    checks, the same start point and the same ``trf`` call on the same numbers."""
+    from scipy.optimize._lsq.common import in_bounds, make_strictly_feasible
+
+    x0 = np.atleast_1d(np.asarray(x0, float))
+    lb, ub = (np.broadcast_to(np.asarray(b, float), x0.shape) for b in (lower, upper))
+    if np.any(lb >= ub):
+        raise ValueError("Each lower bound must be strictly less than each upper bound.")
+    if not in_bounds(x0, lb, ub):
+        raise ValueError("Initial guess is outside of provided bounds")
+    x0 = make_strictly_feasible(x0, lb, ub)
+    f0 = np.atleast_1d(fun(x0.copy()))
+    J0 = np.atleast_2d(jac(x0.copy()))
+    if f0.ndim != 1 or J0.shape != (f0.size, x0.size):
+        raise ValueError(f"residuals of shape {f0.shape} and a Jacobian of shape {J0.shape} for {x0.size} variables")
+    if not np.all(np.isfinite(f0)):
+        raise ValueError("Residuals are not finite in the initial point.")
+    result = trf(
+        lambda x: np.atleast_1d(fun(x)),
+        lambda x: np.atleast_2d(jac(x)),
+        x0,
+        f0,
+        J0,
+        lb,
+        ub,
+        1e-8,  # ftol, xtol, gtol: least_squares' defaults
+        1e-8,
+        1e-8,
+        max_nfev,
+        "jac",
+        None,  # the linear loss
+        "exact",
+        {},
+        0,
+    )
+    return result.x
+
+
+@functools.cache
+def _trf():
+    """scipy's ``trf`` (a private module), used where ``_least_squares_direct`` gives what ``least_squares`` gives:
+    checked once, bit for bit, on bounded nonlinear problems with an active bound; else None (``least_squares``)."""
+    try:
+        from scipy.optimize._lsq.trf import trf
+
+        rng = np.random.default_rng(0)
+        for _ in range(3):
+            a, b = rng.normal(size=(7, 4)), rng.normal(size=7)
+
+            def fun(x, a=a, b=b):
+                return np.sin(a @ x) + x[0] * x[1] - b
+
+            def jac(x, a=a):
+                J = np.cos(a @ x)[:, None] * a
+                J[:, 0] += x[1]
+                J[:, 1] += x[0]
+                return J
+
+            lower, upper = np.full(4, -1.0), np.array([1.0, 1.0, 0.2, np.inf])
+            x0 = np.clip(rng.uniform(-0.5, 0.5, 4), lower, upper)
+            public = _least_squares_public(fun, jac, x0, lower, upper, 60)
+            if not np.array_equal(_least_squares_direct(trf, fun, jac, x0, lower, upper, 60), public):
+                return None
+        return trf
+    except Exception:  # another scipy: the public API
+        return None
+
+
+def _least_squares(fun, jac, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int) -> np.ndarray:
+    """``least_squares(fun, x0, jac=jac, bounds=(lower, upper), max_nfev=max_nfev, x_scale="jac").x``, bit for bit."""
+    trf = _trf()
+    if trf is None:
+        return _least_squares_public(fun, jac, x0, lower, upper, max_nfev)
+    return _least_squares_direct(trf, fun, jac, x0, lower, upper, max_nfev)
 
 
 @dataclasses.dataclass(frozen=True)
