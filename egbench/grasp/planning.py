@@ -453,7 +453,9 @@ class WristPlanner:
                 cfg.approach_clearance,
             )
 
-        scores = _lazy_scores(fits, penalties, top)
+        # A closed-loop hand's joint values are solved for the whole batch together (one convergence test for all
+        # rows), so a row's penalty can depend on which rows share its batch: there, every candidate, as before.
+        scores = _lazy_scores(fits, penalties, None if gripper.spec.closed_loops else top)
         aligned = [(scores[i], candidates[i].order, candidates[i].row, candidates[i].T_palm_world) for i in scores]
         aligned.sort(key=lambda c: c[0])
         return aligned if top is None else aligned[:top]
