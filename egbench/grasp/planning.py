@@ -171,8 +171,8 @@ def _least_squares_public(fun, jac, x0: np.ndarray, lower: np.ndarray, upper: np
 def _least_squares_direct(trf, fun, jac, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int):
     """What ``least_squares(fun, x0, jac=jac, bounds=(lower, upper), max_nfev=max_nfev, x_scale="jac").x`` does for
     the IK's problems (dense Jacobian, linear loss, default tolerances, 'trf'), without the per-evaluation layer of
-    scipy's ``VectorFunction`` (~60 µs of ~250 per evaluation, the IK evaluating ~1500 times per trial): the same
-    checks, the same start point and the same ``trf`` call on the same numbers."""
+    scipy's ``VectorFunction`` (about a fifth of an evaluation's cost under cProfile; the default IK evaluates ~1500
+    times per trial): the same checks, the same start point and the same ``trf`` call on the same numbers."""
     from scipy.optimize._lsq.common import in_bounds, make_strictly_feasible
 
     x0 = np.atleast_1d(np.asarray(x0, float))
@@ -481,9 +481,8 @@ def _lazy_scores(fits: list[float], penalties: Callable[[np.ndarray], np.ndarray
     stable sort of all). Penalties (each ≥ 0, the clearance checks, most of a candidate's cost) are computed best fit
     first, a batch at a time, until the ``top``-th best score so far is below every remaining fit: a candidate's
     score is never below its fit (fit + p ≥ fit in floating point for p ≥ 0), so none of the rest can rank in front
-    of it, ties included (they would need an equal score and come later in the sort anyway only if their index is
-    larger: hence strictly below). The scores are those of evaluating all: each candidate's penalty is computed on
-    its own row of a batch, whichever rows share it."""
+    of it; strictly below, so none can even tie with it. The scores are those of evaluating all: each candidate's
+    penalty is computed on its own row of a batch, whichever rows share it."""
     n = len(fits)
     if top is None or top >= n or any(f != f for f in fits):  # NaN: no order to rely on, so everything
         rows = np.arange(n)

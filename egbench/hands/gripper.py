@@ -225,7 +225,7 @@ class Gripper:
         R, t, fingers = self._tip_terms
         RT = R.T
         B = len(next(iter(frames.values())))
-        # written into the outputs finger by finger (np.stack of the per-finger arrays costs ~20 µs a call)
+        # written into the outputs finger by finger: the same values, without np.stack's per-call overhead
         tips, normals = np.empty((B, len(fingers), 3)), np.empty((B, len(fingers), 3))
         for i, (link, tip, pad) in enumerate(fingers):
             T = frames[link]

@@ -272,8 +272,8 @@ class UrdfTree:
 
     @cached_property
     def _frame_steps(self) -> tuple[list[tuple[str, str, np.ndarray, str, int, np.ndarray]], list[int], np.ndarray]:
-        """What ``frames`` needs, looked up once (the IK evaluates the kinematics ~50 000 times per trial, and the
-        lookups cost a few µs per joint each time): per joint in order (parent, child, T_origin, kind, column —
+        """What ``frames`` needs, looked up once (the default IK evaluates the kinematics ~1700 times per trial, and
+        the lookups cost a few µs per joint each time): per joint in order (parent, child, T_origin, kind, column —
         into q for a prismatic joint, into the rotations for a revolute one — axis); the q columns of the revolute
         joints; their Rodrigues terms K and K @ K stacked (J, 2, 3, 3)."""
         column, terms = self._column, self._motion_terms
@@ -295,7 +295,7 @@ class UrdfTree:
         identity[:, _DIAG4, _DIAG4] = 1.0
         # Every revolute joint's motion at once: Rodrigues' formula (axis_angle_matrices with the axis terms computed
         # once) is elementwise, so one pass over (B, J, 3, 3) gives each element by the same operations as a pass
-        # per joint, bit for bit, at a fifth of the calls.
+        # per joint, bit for bit, with a few numpy calls instead of about ten per joint.
         motions = np.zeros((B, len(revolute), 4, 4))
         if revolute:
             value = q[:, revolute]
