@@ -21,6 +21,7 @@ below); reachable when the violations are none and the residual is within ``tole
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections.abc import Callable
 from typing import ClassVar, Literal
@@ -158,15 +159,92 @@ def bounded_least_squares(residuals_batch, x0: np.ndarray, lower: np.ndarray, up
         F = residuals_batch(np.vstack([x, x + np.diag(h)]))
         return ((F[1:] - F[0]) / h[:, None]).T
 
-    sol = least_squares(
-        lambda x: residuals_batch(x[None])[0],
-        np.clip(x0, lower, upper),
-        jac=jacobian,
-        bounds=(lower, upper),
-        max_nfev=max_nfev,
-        x_scale="jac",
+    return _least_squares(
+        lambda x: residuals_batch(x[None])[0], jacobian, np.clip(x0, lower, upper), lower, upper, max_nfev
     )
-    return sol.x
+
+
+def _least_squares_public(fun, jac, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int) -> np.ndarray:
+    return least_squares(fun, x0, jac=jac, bounds=(lower, upper), max_nfev=max_nfev, x_scale="jac").x
+
+
+def _least_squares_direct(trf, fun, jac, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int):
+    """What ``least_squares(fun, x0, jac=jac, bounds=(lower, upper), max_nfev=max_nfev, x_scale="jac").x`` does for
+    the IK's problems (dense Jacobian, linear loss, default tolerances, 'trf'), without the per-evaluation layer of
+    scipy's ``VectorFunction`` (about a fifth of an evaluation's cost under cProfile; the default IK evaluates ~1500
+    times per trial): the same checks, the same start point and the same ``trf`` call on the same numbers."""
+    from scipy.optimize._lsq.common import in_bounds, make_strictly_feasible
+
+    x0 = np.atleast_1d(np.asarray(x0, float))
+    lb, ub = (np.broadcast_to(np.asarray(b, float), x0.shape) for b in (lower, upper))
+    if np.any(lb >= ub):
+        raise ValueError("Each lower bound must be strictly less than each upper bound.")
+    if not in_bounds(x0, lb, ub):
+        raise ValueError("Initial guess is outside of provided bounds")
+    x0 = make_strictly_feasible(x0, lb, ub)
+    f0 = np.atleast_1d(fun(x0.copy()))
+    J0 = np.atleast_2d(jac(x0.copy()))
+    if f0.ndim != 1 or J0.shape != (f0.size, x0.size):
+        raise ValueError(f"residuals of shape {f0.shape} and a Jacobian of shape {J0.shape} for {x0.size} variables")
+    if not np.all(np.isfinite(f0)):
+        raise ValueError("Residuals are not finite in the initial point.")
+    result = trf(
+        lambda x: np.atleast_1d(fun(x)),
+        lambda x: np.atleast_2d(jac(x)),
+        x0,
+        f0,
+        J0,
+        lb,
+        ub,
+        1e-8,  # ftol, xtol, gtol: least_squares' defaults
+        1e-8,
+        1e-8,
+        max_nfev,
+        "jac",
+        None,  # the linear loss
+        "exact",
+        {},
+        0,
+    )
+    return result.x
+
+
+@functools.cache
+def _trf():
+    """scipy's ``trf`` (a private module), used where ``_least_squares_direct`` gives what ``least_squares`` gives:
+    checked once, bit for bit, on bounded nonlinear problems with an active bound; else None (``least_squares``)."""
+    try:
+        from scipy.optimize._lsq.trf import trf
+
+        rng = np.random.default_rng(0)
+        for _ in range(3):
+            a, b = rng.normal(size=(7, 4)), rng.normal(size=7)
+
+            def fun(x, a=a, b=b):
+                return np.sin(a @ x) + x[0] * x[1] - b
+
+            def jac(x, a=a):
+                J = np.cos(a @ x)[:, None] * a
+                J[:, 0] += x[1]
+                J[:, 1] += x[0]
+                return J
+
+            lower, upper = np.full(4, -1.0), np.array([1.0, 1.0, 0.2, np.inf])
+            x0 = np.clip(rng.uniform(-0.5, 0.5, 4), lower, upper)
+            public = _least_squares_public(fun, jac, x0, lower, upper, 60)
+            if not np.array_equal(_least_squares_direct(trf, fun, jac, x0, lower, upper, 60), public):
+                return None
+        return trf
+    except Exception:  # another scipy: the public API
+        return None
+
+
+def _least_squares(fun, jac, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_nfev: int) -> np.ndarray:
+    """``least_squares(fun, x0, jac=jac, bounds=(lower, upper), max_nfev=max_nfev, x_scale="jac").x``, bit for bit."""
+    trf = _trf()
+    if trf is None:
+        return _least_squares_public(fun, jac, x0, lower, upper, max_nfev)
+    return _least_squares_direct(trf, fun, jac, x0, lower, upper, max_nfev)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -198,10 +276,10 @@ class WristPlanner:
         start = time.perf_counter()
         cfg = self.config
         n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
-        aligned = self.aligned_candidates(gripper, contacts, cloud, n_world)
+        aligned = self.aligned_candidates(gripper, contacts, cloud, n_world, top=cfg.refine)
 
         best = None
-        for _, order, row, T0 in aligned[: cfg.refine]:
+        for _, order, row, T0 in aligned:
             target, outward = contacts.points[order], contacts.normals[order]
             T, a = actuate(target, outward, n_world, row, T0)
             candidate = self.assess(gripper, order, row, T, a, contacts, cloud.points)
@@ -226,7 +304,7 @@ class WristPlanner:
         for i, contacts in enumerate(sets):
             n_world = contact_plane_normal(contacts.points, cloud.points.mean(axis=0))
             normals.append(n_world)
-            for _, order, row, T0 in self.aligned_candidates(gripper, contacts, cloud, n_world)[: cfg.refine]:
+            for _, order, row, T0 in self.aligned_candidates(gripper, contacts, cloud, n_world, top=cfg.refine):
                 jobs.append((i, order, row, T0, n_world))
         T, a = actuate_many(
             np.stack([sets[i].points[order] for i, order, *_ in jobs]),
@@ -343,9 +421,10 @@ class WristPlanner:
         )
 
     def aligned_candidates(
-        self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud, n_world: np.ndarray
+        self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud, n_world: np.ndarray, top: int | None = None
     ) -> list[tuple[float, list[int], int, np.ndarray]]:
-        """Workspace rows rigidly aligned to the contacts, best first: (score, finger order, row, T_palm_world)."""
+        """Workspace rows rigidly aligned to the contacts, best first: (score, finger order, row, T_palm_world).
+        With ``top``, the first ``top`` of that list only, the same entries, computed with less work."""
         cfg = self.config
         index = workspace_index(gripper, cfg.workspace_rows)
         candidates = align_to_workspace(
@@ -358,22 +437,28 @@ class WristPlanner:
             assignment=cfg.assignment,
             palm_point=cfg.palm_point_for(gripper),
         )
-        # The clearance of every candidate in one batched pass (the same rule as ``penalty``, per candidate).
-        penalties = hand_clearance_penalties(
-            gripper,
-            np.stack([c.T_palm_world for c in candidates]),
-            cloud.points,
-            index.actuators[np.array([c.row for c in candidates])],
-            cfg.palm_clearance,
-            cfg.table_clearance,
-            cfg.approach_clearance,
-        )
-        aligned = [
-            (float(c.fit + cfg.normal_weight * c.misfit) + float(p), c.order, c.row, c.T_palm_world)
-            for c, p in zip(candidates, penalties, strict=True)
-        ]
+        fits = [float(c.fit + cfg.normal_weight * c.misfit) for c in candidates]
+        T = np.stack([c.T_palm_world for c in candidates])
+        actuators = index.actuators[np.array([c.row for c in candidates])]
+
+        def penalties(rows: np.ndarray) -> np.ndarray:
+            # the clearance of many candidates in one batched pass (the same rule as ``penalty``, per candidate)
+            return hand_clearance_penalties(
+                gripper,
+                T[rows],
+                cloud.points,
+                actuators[rows],
+                cfg.palm_clearance,
+                cfg.table_clearance,
+                cfg.approach_clearance,
+            )
+
+        # A closed-loop hand's joint values are solved for the whole batch together (one convergence test for all
+        # rows), so a row's penalty can depend on which rows share its batch: there, every candidate, as before.
+        scores = _lazy_scores(fits, penalties, None if gripper.spec.closed_loops else top)
+        aligned = [(scores[i], candidates[i].order, candidates[i].row, candidates[i].T_palm_world) for i in scores]
         aligned.sort(key=lambda c: c[0])
-        return aligned
+        return aligned if top is None else aligned[:top]
 
     def penalty(self, gripper: Gripper, T_palm_world: np.ndarray, cloud: ObjectCloud, actuators: np.ndarray) -> float:
         """Positive when the palm would sit in the object, the hand (as planned and as opened for the approach)
@@ -388,3 +473,29 @@ class WristPlanner:
             cfg.table_clearance,
             cfg.approach_clearance,
         )
+
+
+def _lazy_scores(fits: list[float], penalties: Callable[[np.ndarray], np.ndarray], top: int | None) -> dict[int, float]:
+    """Score fit + penalty of the candidates a stable sort by score puts first: {index: score}, every candidate
+    without ``top``, else at least those ``top`` (in index order, so a stable sort of the items ranks them as a
+    stable sort of all). Penalties (each ≥ 0, the clearance checks, most of a candidate's cost) are computed best fit
+    first, a batch at a time, until the ``top``-th best score so far is below every remaining fit: a candidate's
+    score is never below its fit (fit + p ≥ fit in floating point for p ≥ 0), so none of the rest can rank in front
+    of it; strictly below, so none can even tie with it. The scores are those of evaluating all: each candidate's
+    penalty is computed on its own row of a batch, whichever rows share it."""
+    n = len(fits)
+    if top is None or top >= n or any(f != f for f in fits):  # NaN: no order to rely on, so everything
+        rows = np.arange(n)
+        return {int(i): fit + float(p) for i, fit, p in zip(rows, fits, penalties(rows), strict=True)}
+    by_fit = sorted(range(n), key=fits.__getitem__)  # stable: ties in index order
+    scores: dict[int, float] = {}
+    done, batch = 0, max(16, 2 * top)
+    while done < n:
+        rows = np.array(by_fit[done : done + batch])
+        for i, p in zip(rows.tolist(), penalties(rows), strict=True):
+            scores[i] = fits[i] + float(p)
+        done += len(rows)
+        batch *= 4
+        if done < n and sorted(scores.values())[top - 1] < fits[by_fit[done]]:
+            break
+    return dict(sorted(scores.items()))
