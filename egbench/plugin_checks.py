@@ -108,7 +108,9 @@ def check_contact_generator(
     """A contact generator's ``propose`` on each gripper and cloud (``kit_clouds()`` unless given): its output
     passes the trial's boundary check (a list of ``ContactSet``, one finite point and unit normal per finger, a
     finite score), the same rng seed gives the same sets, the cloud is left as it was, every contact lies within
-    ``surface_tolerance`` of the cloud, and (``require_sets``) some cloud gives each gripper at least one set.
+    ``surface_tolerance`` of the cloud (of ``generator.input_cloud(cloud)`` where the generator has one: the cloud
+    it plans on, e.g. completed by its unseen side), and (``require_sets``) some cloud gives each gripper at least
+    one set.
     Returns, per gripper, the sets per cloud and the largest distance of a contact from the cloud."""
     from scipy.spatial import cKDTree
 
@@ -130,10 +132,13 @@ def check_contact_generator(
             again = check_contact_sets(generator.propose(cloud, gripper, np.random.default_rng(seed)), gripper)
             assert _same_sets(sets, again), f"{where}: the same rng seed gave other sets (take randomness from rng)"
             if sets:
-                tree = cKDTree(cloud.points)
+                # a generator that completes the cloud (egbench.grasp.completion) says on what it planned
+                planned = generator.input_cloud(cloud) if hasattr(generator, "input_cloud") else cloud
+                tree = cKDTree(planned.points)
                 far = max(float(tree.query(s.points)[0].max()) for s in sets)
                 assert far <= surface_tolerance, (
-                    f"{where}: a contact is {far * 1000:.1f} mm from the cloud "
+                    f"{where}: a contact is {far * 1000:.1f} mm from the cloud"
+                    f"{'' if planned is cloud else ' it planned on (input_cloud)'} "
                     f"(tolerance {surface_tolerance * 1000:g} mm)"
                 )
                 worst = max(worst, far)

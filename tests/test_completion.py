@@ -57,3 +57,22 @@ def test_the_completion_option_keeps_earlier_random_trial_ids():
 
     assert "complete" not in RandomConfig().model_dump()  # the dump a trial id hashes
     assert RandomConfig(complete="mirror").model_dump()["complete"] == "mirror"
+
+
+def test_the_plugin_kit_holds_a_completing_generators_contacts_to_the_cloud_it_planned_on():
+    from egbench.interfaces import ContactSet
+    from egbench.plugin_checks import check_contact_generator
+    from egbench_random.generator import RandomConfig, RandomContactGenerator
+
+    mirror = RandomConfig(candidates=4096, complete="mirror")
+    check_contact_generator(RandomContactGenerator(mirror), ["parallel_jaw"])  # off the observed side, on its own
+
+    class Adrift(RandomContactGenerator):
+        def propose(self, cloud, gripper, rng):
+            return [
+                ContactSet(s.points + np.array([0.0, 0.0, 0.03]), s.normals, s.score)
+                for s in super().propose(cloud, gripper, rng)
+            ]
+
+    with pytest.raises(AssertionError, match=r"a contact is \d+\.\d mm from the cloud it planned on \(input_cloud\)"):
+        check_contact_generator(Adrift(mirror), ["parallel_jaw"])

@@ -38,9 +38,13 @@ class RandomContactGenerator:
     def __init__(self, config: RandomConfig | None = None):
         self.config = config or RandomConfig()
 
+    def input_cloud(self, cloud: ObjectCloud) -> ObjectCloud:
+        """The cloud the sets are drawn from: the observed one, or with its mirror image (``complete: mirror``)."""
+        return complete_cloud(cloud, self.config.complete)
+
     def propose(self, cloud: ObjectCloud, gripper: Gripper, rng: np.random.Generator) -> list[ContactSet]:
         cfg = self.config
-        cloud = complete_cloud(cloud, cfg.complete)
+        cloud = self.input_cloud(cloud)
         idx = candidate_tuples(
             cloud.points, gripper, rng, cfg.candidates, cfg.min_separation, cfg.span_filter, cfg.signature_tolerance
         )
