@@ -154,18 +154,11 @@ def hand_clearance_penalty(
 
 
 def hand_clearance_penalties(
-    gripper: Gripper,
-    T_palm_world: np.ndarray,
-    object_points: np.ndarray,
-    actuators: np.ndarray,
-    palm_clearance: float,
-    table_clearance: float,
-    approach_clearance: float = 0.0,
+    gripper: Gripper, T_palm_world: np.ndarray, object_points: np.ndarray, actuators: np.ndarray, *clearances: float
 ) -> np.ndarray:
-    """``hand_clearance_penalty`` of K plans at once: palm poses (K, 4, 4), actuators (K, A) → (K,)."""
-    violations = hand_clearance_violations(
-        gripper, T_palm_world, object_points, actuators, palm_clearance, table_clearance, approach_clearance
-    )
+    """``hand_clearance_penalty`` of K plans at once: palm poses (K, 4, 4), actuators (K, A) → (K,); the number of
+    ``hand_clearance_violations`` (same arguments) each plan has."""
+    violations = hand_clearance_violations(gripper, T_palm_world, object_points, actuators, *clearances)
     return np.sum(list(violations.values()), axis=0, dtype=float)
 
 
