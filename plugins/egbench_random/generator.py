@@ -28,7 +28,8 @@ class RandomConfig(Versioned):
     complete: Completion = Field(
         "none",
         description="'mirror': draw from the observed points and their reflection through the object's estimated "
-        "vertical axis, so contacts can lie on the side the camera does not see (egbench.grasp.completion)",
+        "vertical axis, so contacts can lie on the side the camera does not see (egbench.grasp.completion); "
+        "'mirror_footprint': only the mirrored points over the (x, y) outline of the observed ones (within 10 mm)",
     )
 
 
