@@ -1,7 +1,9 @@
 """Completing an observed cloud with the side the camera does not see: its reflection through the object's
-estimated vertical axis (where the normals' lines meet). Generators offer it as ``complete: mirror``, and as
+estimated vertical axis (where the normals' lines meet). Generators offer it as ``complete: mirror``; as
+``complete: mirror_top``, the axis at the centroid of the seen top (``top_axis``); and as
 ``complete: mirror_footprint``, which keeps only the mirrored points that lie over the object's footprint as seen
-(``FOOTPRINT_MARGIN``)."""
+(``FOOTPRINT_MARGIN``). Both put the mirrored points closer to the object's surface than ``mirror`` without
+(yet) lifting measurably more objects in trials (docs/efficientgrasp.md, "Where the mirrored side is wrong")."""
 
 from __future__ import annotations
 

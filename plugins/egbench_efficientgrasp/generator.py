@@ -55,8 +55,9 @@ class EfficientGraspConfig(BaseModel):
         "mirror",
         description="'mirror' (default): add the observed points reflected through the object's estimated vertical "
         "axis (where the normals' lines meet), so that contacts can lie on the side the camera does not see, as on "
-        "the whole-surface clouds the network was trained on; 'mirror_footprint': only the mirrored points over the "
-        "(x, y) outline of the observed ones (within 10 mm); 'none': the observed cloud alone",
+        "the whole-surface clouds the network was trained on; 'mirror_top': the axis at the centroid of the "
+        "upward-facing points (the seen top); 'mirror_footprint': only the mirrored points over the (x, y) outline "
+        "of the observed ones (within 10 mm); 'none': the observed cloud alone",
     )
 
 

@@ -29,7 +29,8 @@ class RandomConfig(Versioned):
         "none",
         description="'mirror': draw from the observed points and their reflection through the object's estimated "
         "vertical axis, so contacts can lie on the side the camera does not see (egbench.grasp.completion); "
-        "'mirror_footprint': only the mirrored points over the (x, y) outline of the observed ones (within 10 mm)",
+        "'mirror_top': the axis at the centroid of the upward-facing points (the seen top); 'mirror_footprint': only "
+        "the mirrored points over the (x, y) outline of the observed ones (within 10 mm)",
     )
 
 
