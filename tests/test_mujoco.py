@@ -155,3 +155,27 @@ def test_mujoco_warnings_go_to_the_run_folder_never_the_working_folder(tmp_path,
     scene.close()
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
     assert "mujoco [pid" in log.read_text() and "Nan, Inf or huge value in QVEL" in log.read_text()
+
+
+def test_mujoco_imported_before_egbench_names_the_fix_in_one_line(tmp_path):
+    """MuJoCo fixes its GL backend when imported: a headless script that imports it before egbench can choose one
+    gets a trial error that says so and what to set, not a bare GLFW message."""
+    import os
+    import sys
+
+    suite = write_suite(tmp_path / "s.yaml", trials_per_object=1, object_sets=[{"name": "primitives", "count": 1}])
+    script = f"""
+import mujoco
+from pathlib import Path
+from egbench.config.suite import load_suite
+from egbench.registry import Registry
+from egbench.results.runner import run_suite
+summary = run_suite(load_suite({str(suite)!r}), Path({str(tmp_path / "out")!r}), Registry.default(), workers=1)
+print(next(iter(summary.error_messages)))
+"""
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    message = done.stdout.strip().splitlines()[-1]
+    assert "mujoco was imported before egbench could choose its off-screen GL backend" in message, message
+    assert "set MUJOCO_GL=" in message, message

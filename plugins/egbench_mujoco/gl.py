@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import ctypes.util
 import os
+import sys
+
+# set by choose_gl_backend when mujoco had been imported before it could set MUJOCO_GL: too late for this process
+CHOSEN_TOO_LATE: list[str] = []
 
 
 def choose_gl_backend() -> str | None:
@@ -14,6 +18,8 @@ def choose_gl_backend() -> str | None:
         return None
     for backend, library in (("egl", "EGL"), ("osmesa", "OSMesa")):
         if ctypes.util.find_library(library):
+            if "mujoco" in sys.modules:  # it read MUJOCO_GL when imported, so this process keeps its choice
+                CHOSEN_TOO_LATE[:] = [backend]
             os.environ["MUJOCO_GL"] = backend
             if backend == "osmesa":
                 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
@@ -21,6 +27,16 @@ def choose_gl_backend() -> str | None:
                 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
             return backend
     return None
+
+
+def render_fix() -> str:
+    """How to make off-screen rendering work, for the error that says it does not."""
+    if CHOSEN_TOO_LATE:
+        return (
+            f"mujoco was imported before egbench could choose its off-screen GL backend; set "
+            f"MUJOCO_GL={CHOSEN_TOO_LATE[0]} before importing mujoco (or import egbench's simulator first)"
+        )
+    return RENDER_FIX
 
 
 RENDER_FIX = (

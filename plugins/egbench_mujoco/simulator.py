@@ -17,7 +17,7 @@ from egbench.geometry import quat_wxyz
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.objects.asset import ObjectAsset
-from egbench_mujoco.gl import RENDER_FIX, choose_gl_backend
+from egbench_mujoco.gl import choose_gl_backend, render_fix
 from egbench_mujoco.model import HIDDEN_GROUP, MOUNTED, build_model
 
 
@@ -199,7 +199,7 @@ class MujocoScene(SceneKit):
                     self.model, height=self.camera.height, width=self.camera.width, max_geom=_max_geom(self.model)
                 )
             except Exception as exc:
-                raise SimulatorUnavailableError(f"mujoco: cannot render off-screen ({exc}); {RENDER_FIX}") from exc
+                raise SimulatorUnavailableError(f"mujoco: cannot render off-screen ({exc}); {render_fix()}") from exc
         return self._renderer
 
     def _engine_render_points(self) -> np.ndarray:
