@@ -270,7 +270,11 @@ def test_validate_with_the_learned_ik_alone_keeps_its_own_run_and_refuses_an_unk
     with sqlite3.connect(run / "results.sqlite") as db:
         assert {ik for (ik,) in db.execute("SELECT ik_solver FROM trials")} == {"sac"}
     bad = egbench("data", "validate", out, "--ik", "newton", "--out", tmp_path)
-    assert bad.returncode != 0 and bad.stderr.strip() == "egbench: error: --ik newton: one of analytic, sac", bad.stderr
+    assert (
+        bad.returncode != 0
+        and bad.stderr.strip()
+        == "egbench: error: --ik newton: one of analytic, sac (the IK solvers that take planner settings)"
+    ), bad.stderr
 
 
 def test_small_medium_and_paper_specs_validate(registry, shared_assets, monkeypatch):

@@ -113,7 +113,7 @@ def validate(
         Path | None, typer.Option(help="run directory (default: DIR/validation, DIR/validation-sac)")
     ] = None,
     workers: Annotated[int, typer.Option(min=1)] = 1,
-    ik: Annotated[str, typer.Option(help="IK solver: analytic or sac (the shipped policies)")] = "analytic",
+    ik: Annotated[str, typer.Option(help="IK solver that takes planner settings: analytic or sac")] = "analytic",
     ik_only: Annotated[
         bool,
         typer.Option(

@@ -35,7 +35,17 @@ def sample_views(directory: Path, samples: int, grippers: list[str] | None = Non
     return chosen
 
 
-IK_SOLVERS = ("analytic", "sac")  # solvers that take the labels' planner settings (both are PlanSettings)
+def planner_ik_solvers(registry: Any) -> list[str]:
+    """The registered IK solvers that take the labels' planner settings (their options are ``PlanSettings``)."""
+    from egbench.grasp.planning import PlanSettings
+
+    def takes_plan_settings(name: str) -> bool:
+        try:
+            return issubclass(getattr(registry.get("ik_solvers", name), "Config", object), PlanSettings)
+        except Exception:  # a plugin that does not load (`egbench plugins` says why) is not one to offer
+            return False
+
+    return [name for name in registry.names("ik_solvers") if takes_plan_settings(name)]
 
 
 def validation_suite(
@@ -108,13 +118,14 @@ def run_validation(
     """Run each gripper's validation suite into ``out_dir/<gripper>`` (resumable) and collect the lift rates."""
     import yaml
 
-    from egbench.config.suite import load_suite
+    from egbench.config.suite import expand, load_suite
     from egbench.registry import Registry
     from egbench.results.runner import run_suite
     from egbench.results.store import ResultStore
 
-    if ik_solver not in IK_SOLVERS:
-        raise ConfigError(f"--ik {ik_solver}: one of {', '.join(IK_SOLVERS)}")
+    registry = Registry.default()
+    if ik_solver not in (solvers := planner_ik_solvers(registry)):
+        raise ConfigError(f"--ik {ik_solver}: one of {', '.join(solvers)} (the IK solvers that take planner settings)")
     out_dir = Path(out_dir)
     rows, specs = [], {}
     for gripper, views in sample_views(directory, samples, grippers).items():
@@ -124,13 +135,15 @@ def run_validation(
         suite_path.write_text(
             yaml.safe_dump(validation_suite(directory, gripper, views, ik_solver, ik_only), sort_keys=False)
         )
-        run_suite(load_suite(suite_path), run_dir, Registry.default(), workers=workers, record=False)
+        loaded = load_suite(suite_path)
+        run_suite(loaded, run_dir, registry, workers=workers, record=False)
+        this_suite = {spec.trial_id for spec in expand(loaded, registry)}  # not another solver's rows in run_dir
         store = ResultStore(run_dir, create=False)
         try:
             sampled = {(e["object_set"], e["object_name"], e["view"]) for e in views}
             for row in store.rows():
                 spec = store.spec(row["trial_id"])
-                if spec.ik_solver == ik_solver and (spec.object_set, spec.object_name, spec.trial_index) in sampled:
+                if row["trial_id"] in this_suite and (spec.object_set, spec.object_name, spec.trial_index) in sampled:
                     rows.append(row)
                     specs[row["trial_id"]] = spec
         finally:
