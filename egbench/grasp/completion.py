@@ -14,6 +14,13 @@ import numpy as np
 from egbench.interfaces import ObjectCloud
 
 Completion = Literal["none", "mirror", "mirror_top", "mirror_footprint"]
+# what a generator's ``complete`` option offers, for its description (each generator says its own default)
+COMPLETION_CHOICES = (
+    "'none': the observed cloud alone; 'mirror': with the observed points reflected through the object's estimated "
+    "vertical axis (where the normals' lines meet), so contacts can lie on the side the camera does not see; "
+    "'mirror_top': the axis at the centroid of the upward-facing points (the seen top); 'mirror_footprint': only the "
+    "mirrored points over the (x, y) outline of the observed ones (within 10 mm)"
+)
 
 # ``mirror_top``'s axis: the camera looks down on the object, so it sees the whole of a box's or a standing can's
 # top, whose centroid is on the axis, where the normals' lines give it only as well as the sides are seen (one side of

@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.errors import ConfigError
-from egbench.grasp.completion import Completion, complete_cloud
+from egbench.grasp.completion import COMPLETION_CHOICES, Completion, complete_cloud
 from egbench.hands.gripper import Gripper
 from egbench.interfaces import ContactSet, ObjectCloud, PointScores, Proposals
 
@@ -53,11 +53,8 @@ class EfficientGraspConfig(BaseModel):
     )
     complete: Completion = Field(
         "mirror",
-        description="'mirror' (default): add the observed points reflected through the object's estimated vertical "
-        "axis (where the normals' lines meet), so that contacts can lie on the side the camera does not see, as on "
-        "the whole-surface clouds the network was trained on; 'mirror_top': the axis at the centroid of the "
-        "upward-facing points (the seen top); 'mirror_footprint': only the mirrored points over the (x, y) outline "
-        "of the observed ones (within 10 mm); 'none': the observed cloud alone",
+        description=f"{COMPLETION_CHOICES}. Default 'mirror': the whole-surface clouds the network was trained on "
+        "have the far side too (docs/efficientgrasp.md, 'The unseen side')",
     )
 
 

@@ -7,7 +7,7 @@ from pydantic import ConfigDict, Field
 
 from egbench.config.versioned import Versioned
 from egbench.grasp.candidates import candidate_tuples
-from egbench.grasp.completion import Completion, complete_cloud
+from egbench.grasp.completion import COMPLETION_CHOICES, Completion, complete_cloud
 from egbench.grasp.metrics import cloud_frame, top_gqs
 from egbench.hands.gripper import Gripper
 from egbench.interfaces import ContactSet, ObjectCloud
@@ -26,11 +26,7 @@ class RandomConfig(Versioned):
         0.01, gt=0, description="drop tuples whose pairwise distances match no workspace row this closely (m)"
     )
     complete: Completion = Field(
-        "none",
-        description="'mirror': draw from the observed points and their reflection through the object's estimated "
-        "vertical axis, so contacts can lie on the side the camera does not see (egbench.grasp.completion); "
-        "'mirror_top': the axis at the centroid of the upward-facing points (the seen top); 'mirror_footprint': only "
-        "the mirrored points over the (x, y) outline of the observed ones (within 10 mm)",
+        "none", description=f"{COMPLETION_CHOICES}. Default 'none': the paper's baseline, contacts on what is seen"
     )
 
 
