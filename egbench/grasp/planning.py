@@ -40,6 +40,7 @@ from egbench.grasp.reach import (
     pads_face,
 )
 from egbench.hands.gripper import Gripper
+from egbench.hands.spec import PalmPoint
 from egbench.hands.workspace import workspace_index
 from egbench.interfaces import ContactSet, GraspPlan, ObjectCloud
 
@@ -88,7 +89,7 @@ class PlanSettings(Versioned):
         "'matching' takes the 'neighbours' rows nearest in sorted signature, each with the one assignment a "
         "linear-sum matching of per-finger distance profiles gives (grows as N³, not N!; its plans can differ)",
     )
-    palm_point: Literal["palm", "tip_plane"] | None = Field(
+    palm_point: PalmPoint | None = Field(
         None,
         description="the rigid alignment's virtual palm point (egbench.grasp.reach.align_to_workspace): 'palm' pulls "
         "the approach axis onto the contact plane's normal; 'tip_plane' lays the row's own fingertip plane on the "

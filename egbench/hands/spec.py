@@ -103,11 +103,14 @@ class PalmSpec(_Strict):
     approach: Direction = Field([0.0, 0.0, 1.0], description="approach axis in the palm frame (towards the object)")
 
 
+PalmPoint = Literal["palm", "tip_plane"]  # the rigid alignment's virtual palm point (egbench.grasp.reach)
+
+
 class PlanningSpec(_Strict):
     """Planner settings that belong to the hand, not to a suite: each used where the suite's planner settings
     leave it unset (``egbench.grasp.planning.PlanSettings``), by the IK and the dataset's labels alike."""
 
-    palm_point: Literal["palm", "tip_plane"] | None = Field(
+    palm_point: PalmPoint | None = Field(
         None,
         description="the rigid alignment's virtual palm point (PlanSettings.palm_point): 'tip_plane' for a hand "
         "whose fingertips do not lie in a plane across the approach (a thumb opposing a row of fingers)",
