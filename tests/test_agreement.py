@@ -102,6 +102,8 @@ def test_a_trial_runs_end_to_end_and_records_the_physics_settings(simulator, tmp
     # outcome is the success rule applied to the trial's own observations.
     assert result.failure not in ("ik_unreachable", "generator_empty") and result.details["sim_steps"] > 0
     assert result.failure == _judged(result, registry), result.details
+    forces = result.details["approach_force_n"]  # each finger's push on the object as the approach ended
+    assert len(forces) == 2 and all(np.isfinite(f) and f >= 0 for f in forces), forces
     assert result.backend["backend"] == simulator and result.recording
     assert result.backend["timestep"] > 0 and result.backend["solver"] and result.backend["gripper_friction"] > 0
 

@@ -116,6 +116,36 @@ def test_contacts_on_one_face_are_not_lifted():
     assert failure == "ik_unreachable" and outcome is None
 
 
+@pytest.mark.mujoco
+def test_a_finger_already_pressing_when_the_approach_ends_is_read_and_the_grasp_fails():
+    """The tripod on a sphere ends its approach with no finger touching; the same plan with every finger planned
+    0.9 rad more closed than its contact needs is opened for the approach into the sphere, so each finger presses on
+    it before closing (the mechanism behind most `slipped` trials of the completion runs, docs/backends.md), the
+    outcome says so, and the grasp fails. The recording's explanation names the pressing fingers."""
+    from egbench.results.recording.story import _met_on_approach
+
+    sphere = _sphere()
+    settings = resolve_protocol(V2)
+    gripper = _gripper("barrett_bh8_280")
+    scene = _scene("mujoco", gripper, settings)
+    try:
+        plan = _planned(scene, gripper, sphere, *_tripod(sphere.extents[0] / 2), settings)
+        good = execute(scene, gripper, sphere, plan, settings, Trace(scene, sphere, None))
+        closed = dataclasses.replace(plan, actuators=plan.actuators + np.array([0.0, 0.9, 0.9, 0.9]))
+        scene.place_object(resting_pose(sphere))
+        settle(scene, settings)
+        pressed = execute(scene, gripper, sphere, closed, settings, Trace(scene, sphere, None))
+    finally:
+        scene.close()
+    assert judge(good, gripper, settings) is None
+    assert good.approach_force_n is not None and np.all(good.approach_force_n == 0.0)
+    assert pressed.approach_force_n is not None and np.all(pressed.approach_force_n >= 50.0), pressed.approach_force_n
+    assert judge(pressed, gripper, settings) is not None
+    line = _met_on_approach({"approach_force_n": pressed.approach_force_n.tolist()})
+    assert "finger 1" in line and "finger 3" in line
+    assert _met_on_approach({"approach_force_n": good.approach_force_n.tolist()}) == ""
+
+
 # --- closing ------------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("simulator", SIMULATORS)
 def test_closing_stops_on_contact_and_squeezes_with_the_set_force(simulator):

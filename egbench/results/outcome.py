@@ -54,6 +54,8 @@ def trial_result(
             object_lift_m=outcome.object_lift_m,
             sim_steps=outcome.sim_steps,
         )
+        if outcome.approach_force_n is not None:
+            details["approach_force_n"] = outcome.approach_force_n.tolist()
         # the other benchmarks' judges (issue 18); absent for protocols without them, so older rows read the same
         if outcome.force_moved_m is not None:
             details["force_moved_m"] = outcome.force_moved_m

@@ -168,6 +168,7 @@ class _Execution:
     a_close: np.ndarray | None = None
     T_held: np.ndarray | None = None  # the wrist's last commanded pose
     end_displacement: float = 0.0
+    approach_force_n: np.ndarray | None = None
     force_moved_m: float | None = None
     force_turned_rad: float | None = None
 
@@ -177,6 +178,7 @@ def _approach(x: _Execution) -> None:
     approach = interpolate_poses(x.T_pre, x.T_grasp, _fractions(s.approach_s, s))
     _ramp(x.scene, s.approach_s, s, approach, None, x.trace, "approach", (x.T_grasp, x.a_open), x.watch.approach)
     x.end_displacement = float(np.linalg.norm(x.scene.object_pose()[:3, 3] - x.watch.T_obj0[:3, 3]))
+    x.approach_force_n = x.scene.finger_contacts().normal_force_n.astype(float)
     x.T_held = x.T_grasp
 
 
@@ -294,6 +296,7 @@ def execute(
         achieved_tips_world=achieved,
         sim_steps=scene.steps - start_steps,
         first_touch_world=watch.first_touch,
+        approach_force_n=x.approach_force_n,
         force_moved_m=x.force_moved_m,
         force_turned_rad=x.force_turned_rad,
         lift_pose_error=pose_difference(_raised(settings.lift_height) @ watch.T_obj0, scene.object_pose())

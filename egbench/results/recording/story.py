@@ -191,7 +191,7 @@ def _why(r: TrialResult, settings: ProtocolSettings, n_fingers: int) -> str:
     if failure == FailureReason.SLIPPED:
         return (
             f"Slipped: the object's lowest point ended {_mm(lift)} mm above the table (needs ≥ {_mm(threshold)} mm), "
-            f"{d['fingers_at_end']} of {n_fingers} fingers touching at the end (needs {need})."
+            f"{d['fingers_at_end']} of {n_fingers} fingers touching at the end (needs {need}).{_met_on_approach(d)}"
         )
     if failure == FailureReason.NO_CONTACT:
         touched = d["fingers_after_close"]
@@ -224,3 +224,15 @@ def _why(r: TrialResult, settings: ProtocolSettings, n_fingers: int) -> str:
         message = str(d.get("error", failure)).strip().splitlines()
         return f"Error: {message[-1] if message else failure}."
     return failure
+
+
+APPROACH_PRESSING_N = 50.0  # a finger pressing this hard when the approach ends met the object on its way
+
+
+def _met_on_approach(details: dict) -> str:
+    """Which fingers were already pressing on the object when the approach ended (before closing), if any."""
+    forces = details.get("approach_force_n") or []
+    pressing = [f"finger {i + 1} ({f:.0f} N)" for i, f in enumerate(forces) if f >= APPROACH_PRESSING_N]
+    if not pressing:
+        return ""
+    return f" Already pressing on the object when the approach ended: {', '.join(pressing)}; blocked before closing."
