@@ -402,3 +402,58 @@ def test_joint_schedule_trains_every_head_in_stage_one(tiny_run, tmp_path):
     for head in ("stage2", "stage3"):
         before, after = getattr(initial, head).state_dict(), getattr(model, head).state_dict()
         assert any(not torch.equal(before[k], after[k]) for k in before), head
+
+
+def test_bce_set_loss_prefers_a_higher_scored_positive_and_skips_rows_without_one():
+    from egbench_efficientgrasp.networks import bce_set_loss
+
+    target = torch.tensor([[1.0, 0.0, 0.0, 0.0]])
+    better = bce_set_loss(torch.tensor([[3.0, 0.0, -1.0, 0.5]]), target, hard=2)
+    worse = bce_set_loss(torch.tensor([[-3.0, 0.0, -1.0, 0.5]]), target, hard=2)
+    assert better.item() < worse.item()
+    # the hard term takes the highest-scored wrong candidates: raising the best wrong one costs more than the worst
+    raised_best = bce_set_loss(torch.tensor([[3.0, 0.0, -1.0, 1.5]]), target, hard=1)
+    raised_worst = bce_set_loss(torch.tensor([[3.0, 0.0, 0.0, 0.5]]), target, hard=1)
+    assert raised_best.item() > raised_worst.item()
+    logits = torch.tensor([[2.0, float("-inf"), 0.0]], requires_grad=True)
+    none = bce_set_loss(logits, torch.zeros(1, 3), torch.tensor([[True, False, True]]))
+    assert none.item() == 0.0 and torch.isfinite(none)
+    none.backward()
+    assert torch.equal(logits.grad, torch.zeros(1, 3))
+
+
+def test_set_geometry_tells_an_antipodal_pair_from_a_parallel_one():
+    from egbench_efficientgrasp.networks import set_geometry
+
+    xyz = torch.tensor([[[[-1.0, 0, 0], [1.0, 0, 0]], [[-1.0, 0, 0], [1.0, 0, 0]]]])  # (1, 2 sets, 2, 3)
+    normals = torch.tensor([[[[-1.0, 0, 0], [1.0, 0, 0]], [[0.0, 0, 1], [0.0, 0, 1]]]])
+    rel = xyz - xyz.mean(dim=2, keepdim=True)
+    along, agree, length = set_geometry(rel, rel.norm(dim=-1, keepdim=True), normals)
+    assert along[0, 0].flatten().tolist() == [1.0, 1.0] and length[0, 0].flatten().tolist() == [0.0, 0.0]
+    assert along[0, 1].flatten().tolist() == [0.0, 0.0] and agree[0, 1].flatten().tolist() == [1.0, 1.0]
+
+
+def test_stage_two_with_bce_and_set_geometry_lowers_its_loss_from_an_init(tiny_run, tmp_path):
+    """The stage-2 variant of docs/efficientgrasp.md ("Stage 2's loss") from a trained stage 1: the pair head starts
+    fresh (its input grew), the rest loads, the loss falls and the checkpoint records the variant."""
+    import csv
+
+    from egbench_efficientgrasp.training import TrainConfig, load_model, train
+
+    root, _, _, model_path = tiny_run
+    config = TrainConfig(
+        config="tiny",
+        stage_epochs=(0, 6, 0),
+        init=str(model_path),
+        start="stage2",
+        stage_loss="bce",
+        set_geometry=True,
+        eval_every=6,
+    )
+    model, metadata = load_model(train(root, tmp_path, config))
+    initial, _ = load_model(model_path)
+    rows = list(csv.DictReader((tmp_path / "progress.csv").read_text().splitlines()))
+    losses = [float(r["loss"]) for r in rows if r["phase"] == "stage2"]
+    assert len(losses) == 6 and losses[-1] < losses[0]
+    assert model.config.set_geometry and metadata["train_config"]["stage_loss"] == "bce"
+    assert torch.equal(model.backbone.sa[0][0].weight, initial.backbone.sa[0][0].weight)

@@ -66,6 +66,20 @@ def train_pssn(
     fraction: Annotated[
         float, typer.Option(min=0.0, max=1.0, help="train on this share of the training objects (seeded subset)")
     ] = 1.0,
+    stage_loss: Annotated[
+        str,
+        typer.Option(
+            help="stage 2/3 loss: listnet (softmax over every candidate) or bce (balanced binary cross-entropy "
+            "with the head's highest-scored wrong sets as hard negatives)"
+        ),
+    ] = "listnet",
+    set_geometry: Annotated[
+        bool,
+        typer.Option(
+            "--set-geometry/--no-set-geometry",
+            help="the pair/triple heads also see each set's normal geometry (with --init: those heads start fresh)",
+        ),
+    ] = False,
 ) -> None:
     """Train the gripper autoencoder, then PSSN stages 1, 2 and 3 one after another (earlier ones frozen).
     With --resume the run's own settings are used (the checkpoint's), whatever the other options say."""
@@ -98,6 +112,8 @@ def train_pssn(
         init=str(init.resolve()) if init else None,
         start=start,
         eval_every=eval_every,
+        stage_loss=stage_loss,
+        set_geometry=set_geometry,
     )
     console = _console()
     progress = Progress(

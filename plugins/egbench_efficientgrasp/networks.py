@@ -49,6 +49,7 @@ class NetConfig:
     k1: int = 64
     k2: int = 32
     k3: int = 32
+    set_geometry: bool = False  # the pair/triple heads also see each set's normal geometry (SetHead)
     cloud_points: int = 2048  # unigrasp: points of each operation mode's link cloud
     cloud_decoder_points: int = 512  # unigrasp: points the cloud decoder reconstructs
 
@@ -311,21 +312,43 @@ class PointNet2Seg(nn.Module):
 
 class SetHead(nn.Module):
     """Scores sets of points of any size: each member's fused feature, position relative to the set's centroid,
-    height and normal through a shared MLP; max- and mean-pooled with the gripper feature → one logit."""
+    height and normal through a shared MLP; max- and mean-pooled with the gripper feature → one logit.
 
-    def __init__(self, fused: int, hidden: int, gripper: int = 256):
+    With ``geometry`` each member also gets the set's contact geometry as explicit numbers (the GQS-like terms an
+    antipodal or force-closure test reads): the cosine between its normal and the direction from the centroid to
+    it, its normal's dot product with the set's mean normal, and the length of that mean normal. A per-member
+    MLP followed by pooling can only approximate such products of two members' inputs, and on ~100 training views
+    it does not (docs/efficientgrasp.md, "Stage 2's loss")."""
+
+    def __init__(self, fused: int, hidden: int, gripper: int = 256, geometry: bool = False):
         super().__init__()
-        self.member = nn.Sequential(nn.Linear(fused + 8, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
+        self.geometry = geometry
+        extra = 8 + (3 if geometry else 0)
+        self.member = nn.Sequential(nn.Linear(fused + extra, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
         self.gripper = nn.Linear(gripper, hidden)
         self.score = nn.Sequential(nn.Linear(3 * hidden, hidden), nn.ReLU(), nn.Linear(hidden, 1))
 
     def forward(self, h: torch.Tensor, xyz: torch.Tensor, normals: torch.Tensor, g: torch.Tensor) -> torch.Tensor:
         """h (B, K, s, D), xyz (B, K, s, 3) scaled, normals (B, K, s, 3), g (B, 256) → (B, K) logits."""
         rel = xyz - xyz.mean(dim=2, keepdim=True)
-        x = torch.cat([h, rel, rel.norm(dim=-1, keepdim=True), xyz[..., 2:3], normals], dim=-1)
-        e = self.member(x)
+        distance = rel.norm(dim=-1, keepdim=True)
+        parts = [h, rel, distance, xyz[..., 2:3], normals]
+        if self.geometry:
+            parts += set_geometry(rel, distance, normals)
+        e = self.member(torch.cat(parts, dim=-1))
         gripper = self.gripper(g)[:, None, :].expand(-1, e.shape[1], -1)
         return self.score(torch.cat([e.max(dim=2).values, e.mean(dim=2), gripper], dim=-1)).squeeze(-1)
+
+
+def set_geometry(rel: torch.Tensor, distance: torch.Tensor, normals: torch.Tensor) -> list[torch.Tensor]:
+    """Per member (B, K, s, 1) each: cos(normal, centroid → member), the dot product of its normal with the set's
+    mean normal (a pair: (1 + n₁·n₂)/2) and the mean normal's length (1 for parallel normals, 0 for opposed ones,
+    an antipodal pair). The mean normal is not normalised: it vanishes for exactly the sets that matter."""
+    outward = rel / distance.clamp_min(1e-6)
+    mean_normal = normals.mean(dim=2, keepdim=True)
+    along = (normals * outward).sum(-1, keepdim=True)
+    agree = (normals * mean_normal).sum(-1, keepdim=True)
+    return [along, agree, mean_normal.norm(dim=-1, keepdim=True).expand_as(along)]
 
 
 @dataclasses.dataclass
@@ -378,8 +401,8 @@ class PSSN(nn.Module):
         self.fuse = _mlp1d((config.fused, config.fused), self.backbone.out_features + G)
         H = config.head_hidden
         self.stage1 = _mlp1d((H, H // 2, 1), config.fused + 7, last_plain=True)
-        self.stage2 = SetHead(config.fused, H, G)
-        self.stage3 = SetHead(config.fused, H, G)
+        self.stage2 = SetHead(config.fused, H, G, config.set_geometry)
+        self.stage3 = SetHead(config.fused, H, G, config.set_geometry)
 
     def stage_modules(self, stage: int, joint: bool = False) -> list[nn.Module]:
         """The modules a stage trains (sequential schedule): stage 1 the backbone, fusion and point head; with
@@ -470,6 +493,48 @@ def listnet_loss(logits: torch.Tensor, target: torch.Tensor, valid: torch.Tensor
     log_p = torch.log_softmax(logits[rows], dim=1)
     t = target[rows] / total[rows, None]
     return -(t * log_p.masked_fill(t == 0, 0.0)).sum(dim=1).mean()
+
+
+SET_LOSSES = ("listnet", "bce")
+
+
+def bce_set_loss(
+    logits: torch.Tensor, target: torch.Tensor, valid: torch.Tensor | None = None, hard: int = 64
+) -> torch.Tensor:
+    """Balanced binary cross-entropy on logits with hard negatives, per row: the mean over its positives of
+    softplus(−z), plus the mean over its ``hard`` highest-scored negatives of softplus(z), plus the mean over all
+    its negatives. Rows without a positive are left out (0 when none counts), as in ``listnet_loss``.
+
+    Why not ListNet here: over tens of thousands of candidates with a handful of positives the softmax's gradient
+    on any one negative is tiny and the loss barely moves (9.75 → 9.66 in 5 epochs at k₁ = 256); here each
+    positive and each of the wrong pairs the head currently ranks highest gets a gradient of its own size."""
+    if valid is None:
+        valid = torch.ones_like(target, dtype=torch.bool)
+    positive = (target > 0) & valid
+    negative = (target <= 0) & valid
+    rows = positive.any(dim=1)
+    if not rows.any():
+        return logits.masked_fill(~torch.isfinite(logits), 0.0).sum() * 0.0
+    z, positive, negative = logits[rows], positive[rows], negative[rows]
+    zero = torch.zeros_like(z)
+    pos_term = torch.where(positive, nn.functional.softplus(-z), zero).sum(1) / positive.sum(1)
+    n_neg = negative.sum(1).clamp_min(1)
+    all_neg = torch.where(negative, nn.functional.softplus(z), zero).sum(1) / n_neg
+    count = min(hard, z.shape[1])
+    hardest = z.masked_fill(~negative, float("-inf")).topk(count, dim=1).values
+    taken = torch.isfinite(hardest)
+    hard_term = torch.where(taken, nn.functional.softplus(hardest.masked_fill(~taken, 0.0)), zero[:, :count])
+    hard_term = hard_term.sum(1) / taken.sum(1).clamp_min(1)
+    return (pos_term + hard_term + all_neg).mean()
+
+
+def set_loss(name: str, logits: torch.Tensor, target: torch.Tensor, valid: torch.Tensor | None = None):
+    """The stage 2/3 loss ``name`` (``SET_LOSSES``)."""
+    if name == "listnet":
+        return listnet_loss(logits, target, valid)
+    if name == "bce":
+        return bce_set_loss(logits, target, valid)
+    raise ValueError(f"unknown stage loss {name!r}; known: {', '.join(SET_LOSSES)}")
 
 
 def near_truth(xyz: torch.Tensor, truth: torch.Tensor, radius: float = MATCH_RADIUS) -> torch.Tensor:

@@ -67,11 +67,13 @@ class TrainConfig:
     init: str | None = None  # start from this model.pt's weights (autoencoder, backbone, heads)
     start: str = "ae"  # the first phase trained (e.g. "stage2" with ``init``: only the later heads)
     eval_every: int = 1  # the test split's Top-k every this many epochs of a phase (and after its last)
+    stage_loss: str = "listnet"  # stage 2/3 loss: networks.SET_LOSSES (listnet, or bce with hard negatives)
+    set_geometry: bool = False  # the pair/triple heads also see each set's normal geometry (NetConfig.set_geometry)
 
     def net(self):
         from egbench_efficientgrasp.networks import NetConfig
 
-        net = dataclasses.replace(NetConfig.named(self.config), feature=self.feature)
+        net = dataclasses.replace(NetConfig.named(self.config), feature=self.feature, set_geometry=self.set_geometry)
         if self.k is not None:
             net = dataclasses.replace(net, k1=self.k[0], k2=self.k[1], k3=self.k[2])
         return net
@@ -245,13 +247,14 @@ def stage_step(
     rotation_rng,
     joint: bool = False,
     forcing: str = "mixed",
+    stage_loss: str = "listnet",
 ):
     """One optimiser step of a PSSN stage on the views ``chunk`` (stage 1: rotated by ``rotation_rng`` when given;
-    ``joint``: stage 1 with the stage 2 and 3 losses added); returns the ListNet loss. The training loop and the
-    Table I benchmark take the same step."""
+    ``joint``: stage 1 with the stage 2 and 3 losses added); returns the loss (stage 1 ListNet, stages 2/3
+    ``stage_loss``). The training loop and the Table I benchmark take the same step."""
     import torch
 
-    from egbench_efficientgrasp.networks import listnet_loss
+    from egbench_efficientgrasp.networks import listnet_loss, set_loss
 
     if stage == 1:
         xyz, normals, plan = views.batch(chunk, rotation_rng)
@@ -268,10 +271,10 @@ def stage_step(
                 out, target, valid = set_batch(
                     model, xyz[rows], normals[rows], h[rows], logits[rows], g[rows], truth, mask, later, rng, forcing
                 )
-                loss = loss + listnet_loss(out, target, valid)
+                loss = loss + set_loss(stage_loss, out, target, valid)
     else:
         logits, target, valid = stage_batch(model, views, cache, chunk, stage, rng, forcing)
-        loss = listnet_loss(logits, target, valid)
+        loss = set_loss(stage_loss, logits, target, valid)
     optimiser.zero_grad()
     loss.backward()
     optimiser.step()
@@ -374,6 +377,24 @@ def load_model(path: Path, device: str = "cpu"):
     return model, payload.get("metadata", {})
 
 
+def load_init(model, state: dict, first_stage: int, joint: bool = False) -> None:
+    """Load ``--init`` weights into ``model``. A head whose input differs (e.g. ``set_geometry`` on a model trained
+    without it) keeps its fresh weights, allowed only for a module this run trains (``first_stage`` on)."""
+    own = model.state_dict()
+    trained = {
+        name
+        for name, module in model.named_children()
+        for stage in range(max(1, first_stage), 4)
+        if any(module is m for m in model.stage_modules(stage, joint))
+    }
+    fitting = {k: v for k, v in state.items() if k in own and own[k].shape == v.shape}
+    misfit = sorted(k for k in own if k not in fitting and not k.startswith("autoencoder.dec"))
+    frozen = [k for k in misfit if k.split(".")[0] not in trained and first_stage > 0]  # ae on: all trained
+    if frozen:
+        raise ConfigError(f"--init: weights {frozen} do not fit this network and would not be trained")
+    model.load_state_dict({**own, **fitting})
+
+
 # --- the loop ------------------------------------------------------------------------------------------------------
 
 
@@ -439,12 +460,16 @@ def train(
         raise ConfigError(f"forcing {config.forcing!r}: one of {', '.join(FORCING)}")
     if config.start not in PHASES:
         raise ConfigError(f"start {config.start!r}: one of {', '.join(PHASES)}")
+    from egbench_efficientgrasp.networks import SET_LOSSES
+
+    if config.stage_loss not in SET_LOSSES:
+        raise ConfigError(f"stage loss {config.stage_loss!r}: one of {', '.join(SET_LOSSES)}")
     train_samples = subset_by_object(load_samples(data, ("train",), exclude=left_out), config.fraction, config.seed)
     test_samples = load_samples(data, ("test",), exclude=left_out)
     phase_index, epoch, steps, wall_before = PHASES.index(config.start), 0, 0, 0.0
     if state is None and config.init is not None:
         initial, _ = load_model(Path(config.init), device)
-        model.load_state_dict(initial.state_dict())
+        load_init(model, initial.state_dict(), PHASES.index(config.start), joint)
     if state is not None:
         model.load_state_dict(state["model"])
         phase_index, epoch, steps, wall_before = state["phase"], state["epoch"], state["steps"], state["wall_s"]
@@ -531,6 +556,7 @@ def train(
                             rotation_rng,
                             joint,
                             config.forcing,
+                            config.stage_loss,
                         )
                         losses.append(loss)
                         steps += 1
