@@ -431,6 +431,14 @@ def test_set_geometry_tells_an_antipodal_pair_from_a_parallel_one():
     along, agree, length = set_geometry(rel, rel.norm(dim=-1, keepdim=True), normals)
     assert along[0, 0].flatten().tolist() == [1.0, 1.0] and length[0, 0].flatten().tolist() == [0.0, 0.0]
     assert along[0, 1].flatten().tolist() == [0.0, 0.0] and agree[0, 1].flatten().tolist() == [1.0, 1.0]
+    # a head with the prior and a silent MLP ranks the antipodal pair first
+    from egbench_efficientgrasp.networks import SetHead
+
+    head = SetHead(fused=4, hidden=8, gripper=3, geometry=True, prior=True)
+    torch.nn.init.zeros_(head.score[-1].weight)
+    torch.nn.init.zeros_(head.score[-1].bias)
+    logits = head(torch.randn(1, 2, 2, 4), xyz, normals, torch.randn(1, 3))
+    assert logits[0, 0] > logits[0, 1]
 
 
 def test_stage_two_with_bce_and_set_geometry_lowers_its_loss_from_an_init(tiny_run, tmp_path):
@@ -457,3 +465,22 @@ def test_stage_two_with_bce_and_set_geometry_lowers_its_loss_from_an_init(tiny_r
     assert len(losses) == 6 and losses[-1] < losses[0]
     assert model.config.set_geometry and metadata["train_config"]["stage_loss"] == "bce"
     assert torch.equal(model.backbone.sa[0][0].weight, initial.backbone.sa[0][0].weight)
+
+
+def test_a_span_keeps_every_proposed_set_within_the_hands_reach(tiny_run):
+    from egbench_efficientgrasp.evaluate import evaluate
+    from egbench_efficientgrasp.networks import within_span
+
+    xyz = torch.tensor([[[0.0, 0, 0], [0.005, 0, 0], [0.05, 0, 0], [0.3, 0, 0]]])
+    sets = torch.tensor([[[0, 1], [0, 2], [0, 3]]])
+    assert within_span(xyz, sets, torch.tensor([[0.01, 0.1]])).tolist() == [[False, True, False]]
+    model = PSSN(NetConfig.named("tiny")).eval()
+    normals = torch.nn.functional.normalize(torch.randn(1, 4, 3), dim=-1)
+    span = torch.tensor([[0.01, 0.1]])
+    with torch.no_grad():
+        proposal = model.propose(xyz, normals, torch.randn(1, 256), 2, k=(4, 6, 6), span=span)
+    kept = proposal.sets[1][0][torch.isfinite(proposal.scores[1][0])]
+    assert sorted(kept.sort(dim=-1).values.tolist()) == [[0, 2], [1, 2]]
+    root, _, _, model_path = tiny_run
+    rows = evaluate(model_path, root, spannable=True)
+    assert all(0.0 <= v <= 1.0 for r in rows for v in [*r.top1.values(), *r.ceiling.values()])

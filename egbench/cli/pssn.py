@@ -80,6 +80,14 @@ def train_pssn(
             help="the pair/triple heads also see each set's normal geometry (with --init: those heads start fresh)",
         ),
     ] = False,
+    set_prior: Annotated[
+        bool,
+        typer.Option(
+            "--set-prior/--no-set-prior",
+            help="the pair/triple heads' logits start from an antipodality score (a learned scale), the MLP adding "
+            "to it (with --init: those heads start fresh)",
+        ),
+    ] = False,
 ) -> None:
     """Train the gripper autoencoder, then PSSN stages 1, 2 and 3 one after another (earlier ones frozen).
     With --resume the run's own settings are used (the checkpoint's), whatever the other options say."""
@@ -114,6 +122,7 @@ def train_pssn(
         eval_every=eval_every,
         stage_loss=stage_loss,
         set_geometry=set_geometry,
+        set_prior=set_prior,
     )
     console = _console()
     progress = Progress(
@@ -171,6 +180,14 @@ def eval_pssn(
             "instead of all 2^D + 1 (with --cloud label)"
         ),
     ] = None,
+    spannable: Annotated[
+        bool,
+        typer.Option(
+            "--spannable",
+            help="with --cloud label: never propose a set whose contacts are closer than the dataset's "
+            "min_separation or farther apart than the gripper's fingertips reach (the labeller's candidate rule)",
+        ),
+    ] = False,
 ) -> None:
     """Top-1 and Top-10 accuracy within 5 mm per stage and per gripper (the paper's Table II)."""
     import torch
@@ -185,7 +202,7 @@ def eval_pssn(
     if modes not in (None, "all", "insufficient"):
         raise ConfigError(f"--modes {modes}: all or insufficient")
     if cloud == "label":
-        rows = evaluate(model, data, split, gripper, device, modes, tuple(k) if k else None)
+        rows = evaluate(model, data, split, gripper, device, modes, tuple(k) if k else None, spannable)
     elif cloud == "observed":
         if complete not in ("none", "mirror"):
             raise ConfigError(f"--complete {complete}: none or mirror")

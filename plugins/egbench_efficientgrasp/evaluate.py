@@ -39,10 +39,13 @@ def evaluate(
     device: str = "cpu",
     modes: str | None = None,
     k: tuple[int, int, int] | None = None,
+    spannable: bool = False,
 ) -> list[Row]:
     """Table II rows. ``modes`` (a UniGrasp model only): ``insufficient`` gives the network the feature of three
     operation modes instead of the ones it was trained with (the *I* row without a model of its own). ``k``:
-    k₁, k₂, k₃ at inference (default: the model's)."""
+    k₁, k₂, k₃ at inference (default: the model's). ``spannable``: sets whose contacts are closer than the dataset's
+    ``min_separation`` or farther apart than the gripper's fingertips reach are never proposed (the labeller's own
+    candidate rule, so no such set is ever a positive)."""
     import torch
 
     from egbench.errors import UnsupportedGripperError
@@ -74,7 +77,13 @@ def evaluate(
     views = Views(samples, model, device)
     names = sorted(features)
     ceilings: dict = {}
-    hits = stage_hits(model, views, features, group_by_fingers(samples), 8, ceilings=ceilings, k=k)
+    spans = None
+    if spannable:
+        from egbench.grasp.candidates import gripper_span
+
+        separation = dataset_min_separation(data)
+        spans = {n: (separation, gripper_span(gripper_by_name_or_folder(folders.get(n, n)))) for n in names}
+    hits = stage_hits(model, views, features, group_by_fingers(samples), 8, ceilings=ceilings, k=k, spans=spans)
     for name in names:
         mine = [i for i, s in enumerate(samples) if s.gripper == name]
         chance = []
@@ -93,6 +102,15 @@ def evaluate(
                 row.ceiling[stage] = float(np.mean(held))
         rows.append(row)
     return sorted(rows, key=lambda r: r.gripper)
+
+
+def dataset_min_separation(data: Path) -> float:
+    """The smallest distance between two contacts the dataset's labeller allowed (its spec, else the default)."""
+    from egbench.dataset.shards import read_manifest
+    from egbench.dataset.spec import LabelSettings
+
+    labels = (read_manifest(Path(data)).get("spec") or {}).get("labels") or {}
+    return float(labels.get("min_separation", LabelSettings.model_fields["min_separation"].default))
 
 
 def match_points(proposed: np.ndarray, truth: np.ndarray, radius: float = 0.005) -> np.ndarray:

@@ -50,6 +50,7 @@ class NetConfig:
     k2: int = 32
     k3: int = 32
     set_geometry: bool = False  # the pair/triple heads also see each set's normal geometry (SetHead)
+    set_prior: bool = False  # the pair/triple heads' logits start from an antipodality score (SetHead, grip_prior)
     cloud_points: int = 2048  # unigrasp: points of each operation mode's link cloud
     cloud_decoder_points: int = 512  # unigrasp: points the cloud decoder reconstructs
 
@@ -320,9 +321,12 @@ class SetHead(nn.Module):
     MLP followed by pooling can only approximate such products of two members' inputs, and on ~100 training views
     it does not (docs/efficientgrasp.md, "Stage 2's loss")."""
 
-    def __init__(self, fused: int, hidden: int, gripper: int = 256, geometry: bool = False):
+    def __init__(self, fused: int, hidden: int, gripper: int = 256, geometry: bool = False, prior: bool = False):
         super().__init__()
         self.geometry = geometry
+        # ``prior``: the logit starts as an antipodality score (``grip_prior``) times a learned scale, the MLP adding
+        # a residual, so that an untrained or undertrained head already ranks sets as the plain geometry does
+        self.prior_scale = nn.Parameter(torch.tensor(PRIOR_SCALE)) if prior else None
         extra = 8 + (3 if geometry else 0)
         self.member = nn.Sequential(nn.Linear(fused + extra, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
         self.gripper = nn.Linear(gripper, hidden)
@@ -337,7 +341,21 @@ class SetHead(nn.Module):
             parts += set_geometry(rel, distance, normals)
         e = self.member(torch.cat(parts, dim=-1))
         gripper = self.gripper(g)[:, None, :].expand(-1, e.shape[1], -1)
-        return self.score(torch.cat([e.max(dim=2).values, e.mean(dim=2), gripper], dim=-1)).squeeze(-1)
+        logit = self.score(torch.cat([e.max(dim=2).values, e.mean(dim=2), gripper], dim=-1)).squeeze(-1)
+        if self.prior_scale is not None:
+            logit = logit + self.prior_scale * grip_prior(rel, distance, normals)
+        return logit
+
+
+PRIOR_SCALE = 5.0  # logits per unit of grip_prior at the start (its range is [-2, 1])
+
+
+def grip_prior(rel: torch.Tensor, distance: torch.Tensor, normals: torch.Tensor) -> torch.Tensor:
+    """(B, K) how antipodal each set is: the mean over members of cos(normal, centroid → member) minus the length
+    of the mean normal. 1 for an antipodal pair (normals opposed, along the line between the contacts) or three
+    contacts at 120° with normals pointing out from the centre; low for contacts on one face."""
+    along, _, length = set_geometry(rel, distance, normals)
+    return along.mean(dim=2).squeeze(-1) - length[:, :, 0, 0]
 
 
 def set_geometry(rel: torch.Tensor, distance: torch.Tensor, normals: torch.Tensor) -> list[torch.Tensor]:
@@ -401,8 +419,8 @@ class PSSN(nn.Module):
         self.fuse = _mlp1d((config.fused, config.fused), self.backbone.out_features + G)
         H = config.head_hidden
         self.stage1 = _mlp1d((H, H // 2, 1), config.fused + 7, last_plain=True)
-        self.stage2 = SetHead(config.fused, H, G, config.set_geometry)
-        self.stage3 = SetHead(config.fused, H, G, config.set_geometry)
+        self.stage2 = SetHead(config.fused, H, G, config.set_geometry, config.set_prior)
+        self.stage3 = SetHead(config.fused, H, G, config.set_geometry, config.set_prior)
 
     def stage_modules(self, stage: int, joint: bool = False) -> list[nn.Module]:
         """The modules a stage trains (sequential schedule): stage 1 the backbone, fusion and point head; with
@@ -450,8 +468,11 @@ class PSSN(nn.Module):
         n_fingers: int,
         plan: Plan | None = None,
         k: tuple[int, int, int] | None = None,
+        span: torch.Tensor | None = None,
     ) -> Proposal:
-        """Run the stages for an N-finger hand: top k₁ points, k₂ pairs, then k₃ sets of each size up to N."""
+        """Run the stages for an N-finger hand: top k₁ points, k₂ pairs, then k₃ sets of each size up to N.
+        ``span`` (B, 2): the smallest and largest distance in metres two contacts of a set may have (the rule the
+        labeller draws its candidates by, ``egbench.grasp.candidates.spannable``); sets outside it are never kept."""
         k1, k2, k3 = k or (self.config.k1, self.config.k2, self.config.k3)
         h, logits = self.features(xyz, normals, g, plan)
         M = xyz.shape[1]
@@ -462,18 +483,31 @@ class PSSN(nn.Module):
         grid = pair_grid(pool.shape[1], xyz.device)
         pairs = pool[:, grid]  # (B, P, 2)
         s2 = self.score_sets(2, h, xyz, normals, g, pairs)
+        if span is not None:
+            s2 = s2.masked_fill(~within_span(xyz, pairs, span), float("-inf"))
         s2, keep = s2.topk(min(k2, s2.shape[1]), dim=1)
         current = pairs.gather(1, keep.unsqueeze(-1).expand(-1, -1, 2))
         sets.append(current)
         scores.append(s2)
         for _ in range(3, n_fingers + 1):
             grown, valid = extend(current, pool, M)
+            if span is not None:
+                valid = valid & within_span(xyz, grown, span)
             s = self.score_sets(3, h, xyz, normals, g, grown).masked_fill(~valid, float("-inf"))
             s, keep = s.topk(min(k3, s.shape[1]), dim=1)
             current = grown.gather(1, keep.unsqueeze(-1).expand(-1, -1, grown.shape[-1]))
             sets.append(current)
             scores.append(s)
         return Proposal(logits, sets, scores, h)
+
+
+def within_span(xyz: torch.Tensor, sets: torch.Tensor, span: torch.Tensor) -> torch.Tensor:
+    """(B, K) whether every two members of each index set (B, K, s) lie between ``span`` (B, 2) min and max apart."""
+    p = ops.gather(xyz, sets)  # (B, K, s, 3)
+    d = (p.unsqueeze(3) - p.unsqueeze(2)).norm(dim=-1)  # (B, K, s, s)
+    apart = ~torch.eye(sets.shape[-1], dtype=torch.bool, device=sets.device)
+    low, high = span[:, 0, None, None, None], span[:, 1, None, None, None]
+    return ((d >= low) | ~apart).all(-1).all(-1) & (d <= high).all(-1).all(-1)
 
 
 # --- losses and matching -------------------------------------------------------------------------------------------

@@ -69,11 +69,14 @@ class TrainConfig:
     eval_every: int = 1  # the test split's Top-k every this many epochs of a phase (and after its last)
     stage_loss: str = "listnet"  # stage 2/3 loss: networks.SET_LOSSES (listnet, or bce with hard negatives)
     set_geometry: bool = False  # the pair/triple heads also see each set's normal geometry (NetConfig.set_geometry)
+    set_prior: bool = False  # the pair/triple heads start from an antipodality score (NetConfig.set_prior)
 
     def net(self):
         from egbench_efficientgrasp.networks import NetConfig
 
-        net = dataclasses.replace(NetConfig.named(self.config), feature=self.feature, set_geometry=self.set_geometry)
+        net = dataclasses.replace(
+            NetConfig.named(self.config), feature=self.feature, set_geometry=self.set_geometry, set_prior=self.set_prior
+        )
         if self.k is not None:
             net = dataclasses.replace(net, k1=self.k[0], k2=self.k[1], k3=self.k[2])
         return net
@@ -290,14 +293,16 @@ def stage_hits(
     upto: int = 3,
     ceilings: dict | None = None,
     k: tuple[int, int, int] | None = None,
+    spans: dict | None = None,
 ):
     """Per sample: per stage (1-based, up to ``upto``) (top-1 hit, top-10 hit) of the full pipeline, as at
     inference (no teacher forcing). ``ceilings`` (a dict) gets per sample and stage 2/3 whether the stage's
     candidates (the pairs of stage 1's pool; the kept pairs extended by the pool) held a right set at all: the
-    most that stage can reach, whatever its head. ``k``: k₁, k₂, k₃ (default: the model's)."""
+    most that stage can reach, whatever its head. ``k``: k₁, k₂, k₃ (default: the model's). ``spans``: gripper →
+    (min, max) distance of two contacts; sets outside it are never proposed (``PSSN.propose``'s ``span``)."""
     import torch
 
-    from egbench_efficientgrasp.networks import extend, match_sets, pair_grid
+    from egbench_efficientgrasp.networks import extend, match_sets, pair_grid, within_span
 
     out: dict[int, dict[int, tuple[bool, bool]]] = {}
     model.eval()
@@ -308,7 +313,10 @@ def stage_hits(
                 xyz, normals, plan = views.batch(chunk)
                 g = torch.stack([features[views.samples[i].gripper] for i in chunk])
                 last = min(n, 3, upto)
-                proposal = model.propose(xyz, normals, g, last, plan, k=k)
+                span = None
+                if spans is not None:
+                    span = torch.tensor([spans[views.samples[i].gripper] for i in chunk], device=xyz.device)
+                proposal = model.propose(xyz, normals, g, last, plan, k=k, span=span)
                 for stage in range(1, last + 1):
                     truth, mask = views.truth(chunk, stage)
                     hit = match_sets(xyz, proposal.sets[stage - 1][:, :10], truth, mask)
@@ -320,6 +328,9 @@ def stage_hits(
                             candidates, valid = pool[:, pair_grid(pool.shape[1], pool.device)], None
                         else:
                             candidates, valid = extend(proposal.sets[1], pool, xyz.shape[1])
+                        if span is not None:
+                            inside = within_span(xyz, candidates, span)
+                            valid = inside if valid is None else valid & inside
                         held = match_sets(xyz, candidates, truth, mask)
                         held = held if valid is None else held & valid
                         for b, i in enumerate(chunk):
