@@ -318,8 +318,8 @@ class SetHead(nn.Module):
     With ``geometry`` each member also gets the set's contact geometry as explicit numbers (the GQS-like terms an
     antipodal or force-closure test reads): the cosine between its normal and the direction from the centroid to
     it, its normal's dot product with the set's mean normal, and the length of that mean normal. A per-member
-    MLP followed by pooling can only approximate such products of two members' inputs, and on ~100 training views
-    it does not (docs/efficientgrasp.md, "Stage 2's loss")."""
+    MLP followed by pooling can only approximate such products of two members' inputs, and on 81 training views
+    it did not (docs/efficientgrasp.md, "Stage 2's loss")."""
 
     def __init__(self, fused: int, hidden: int, gripper: int = 256, geometry: bool = False, prior: bool = False):
         super().__init__()
@@ -539,9 +539,10 @@ def bce_set_loss(
     softplus(−z), plus the mean over its ``hard`` highest-scored negatives of softplus(z), plus the mean over all
     its negatives. Rows without a positive are left out (0 when none counts), as in ``listnet_loss``.
 
-    Why not ListNet here: over tens of thousands of candidates with a handful of positives the softmax's gradient
-    on any one negative is tiny and the loss barely moves (9.75 → 9.66 in 5 epochs at k₁ = 256); here each
-    positive and each of the wrong pairs the head currently ranks highest gets a gradient of its own size."""
+    The alternative to ListNet for many candidates and few positives: each positive and each of the wrong sets the
+    head ranks highest gets a gradient of its own size, not a share of one softmax. Measured no better than ListNet
+    on the small dataset (docs/efficientgrasp.md, "Stage 2's loss"), where the highest-scored "wrong" pairs are
+    mostly good grasps the labeller never checked."""
     if valid is None:
         valid = torch.ones_like(target, dtype=torch.bool)
     positive = (target > 0) & valid
