@@ -272,6 +272,41 @@ def test_generator_proposes_n_finger_sets_and_caches_the_gripper_feature(tiny_ru
     assert EfficientGraspConfig.model_validate(generator.config.model_dump(mode="json")) == generator.config
 
 
+@pytest.mark.parametrize("diversity", [0.0, 0.01])
+def test_ranking_by_gqs_proposes_what_scoring_every_set_proposes(diversity):
+    """``rank: gqs`` scores in full only the sets that can reach the top (``top_gqs``) and leaves the network's
+    scores of them out: the same sets, in the same order, with the same scores to the bit as scoring every feasible
+    set by GQS and walking that order (the shipped model, a real gripper, the half of a sphere a camera sees)."""
+    from egbench.grasp.metrics import cloud_frame, gqs
+    from egbench.hands.folders import gripper_by_name_or_folder
+    from egbench.interfaces import ObjectCloud
+    from egbench_efficientgrasp.generator import EfficientGraspConfig, EfficientGraspContactGenerator
+
+    rng = np.random.default_rng(4)
+    v = rng.normal(size=(600, 3))
+    v = v[v[:, 0] < 0.2] / np.linalg.norm(v[v[:, 0] < 0.2], axis=1, keepdims=True)
+    observed = ObjectCloud(v * 0.04 + np.array([0.5, 0.0, 0.04]), v)
+    generator = EfficientGraspContactGenerator(EfficientGraspConfig(diversity=diversity, candidates=4096))
+    gripper = gripper_by_name_or_folder("barrett_bh8_280")
+    got = generator.propose(observed, gripper, np.random.default_rng(0))
+
+    cloud = generator.input_cloud(observed)
+    proposal = generator.scores(cloud, gripper)
+    sets = generator.feasible_sets(cloud, gripper, proposal, np.random.default_rng(0))
+    quality = gqs(cloud.points[sets], cloud.normals[sets], *cloud_frame(cloud.points))
+    kept: list[int] = []
+    for i in np.argsort(-quality, kind="stable"):
+        near = np.linalg.norm(cloud.points[sets[i]][None, :, None] - cloud.points[sets[kept]][:, None], axis=-1)
+        if diversity > 0 and kept and (near.min(-1).max(-1) < diversity).any():
+            continue
+        kept.append(int(i))
+        if len(kept) == generator.config.top_k:
+            break
+    assert len(got) == len(kept) == generator.config.top_k
+    for proposed, i in zip(got, kept, strict=True):
+        assert np.array_equal(proposed.points, cloud.points[sets[i]]) and proposed.score == quality[i]
+
+
 @pytest.mark.slow
 def test_train_and_eval_pssn_from_the_command_line(tmp_path, tiny_run):
     from test_cli import egbench

@@ -98,20 +98,28 @@ class EfficientGraspContactGenerator:
                 self._features[gripper.content_hash] = model.feature_of(gripper)
         return self._features[gripper.content_hash]
 
-    def scores(self, cloud: ObjectCloud, gripper: Gripper):
-        """The network's proposal for this cloud and gripper (``networks.Proposal``; indices into the cloud)."""
+    def network_inputs(self, cloud: ObjectCloud, gripper: Gripper):
+        """The network's inputs for this cloud and gripper: (1, M, 3) points centred in x and y, (1, M, 3) normals
+        and the (1, D) gripper feature, on the configured device."""
         import torch
 
         from egbench_efficientgrasp.data import centre_xy
 
-        model, _ = _model(self.model_path, self.config.device)
-        c = self.config
-        k = (c.k1 or model.config.k1, c.k2 or model.config.k2, c.k3 or model.config.k3)
         device = self.config.device
         xyz = torch.as_tensor(centre_xy(cloud.points))[None].to(device)
         normals = torch.as_tensor(np.asarray(cloud.normals, np.float32))[None].to(device)
-        g = self.gripper_feature(gripper)[None]
-        with torch.no_grad():
+        return xyz, normals, self.gripper_feature(gripper)[None]
+
+    def scores(self, cloud: ObjectCloud, gripper: Gripper, inputs=None):
+        """The network's proposal for this cloud and gripper (``networks.Proposal``; indices into the cloud);
+        ``inputs``: this cloud's ``network_inputs``, when they are at hand already."""
+        import torch
+
+        model, _ = _model(self.model_path, self.config.device)
+        c = self.config
+        k = (c.k1 or model.config.k1, c.k2 or model.config.k2, c.k3 or model.config.k3)
+        xyz, normals, g = inputs if inputs is not None else self.network_inputs(cloud, gripper)
+        with torch.inference_mode():
             return model.propose(xyz, normals, g, gripper.n_fingers, k=k)
 
     def input_cloud(self, cloud: ObjectCloud) -> ObjectCloud:
@@ -122,7 +130,8 @@ class EfficientGraspContactGenerator:
         if len(cloud.points) < gripper.n_fingers:
             return Proposals()
         cloud = self.input_cloud(cloud)
-        proposal = self.scores(cloud, gripper)
+        inputs = self.network_inputs(cloud, gripper)
+        proposal = self.scores(cloud, gripper, inputs)
         # the stage-1 scores of every point the network saw, as probabilities, for the trial's recording
         stage1 = PointScores(
             np.asarray(cloud.points, float),
@@ -130,67 +139,106 @@ class EfficientGraspContactGenerator:
             "stage-1 score",
         )
         out = Proposals(point_scores=stage1)
-        sets, scores = self.ranked_sets(cloud, gripper, proposal, rng)
+        sets, scores = self.ranked_sets(cloud, gripper, proposal, rng, inputs)
         for index, score in zip(sets, scores, strict=True):
             out.append(ContactSet(points=cloud.points[index], normals=cloud.normals[index], score=float(score)))
         return out
 
-    def ranked_sets(self, cloud: ObjectCloud, gripper: Gripper, proposal, rng: np.random.Generator):
-        """The ``top_k`` index sets (K, N) and their scores: the network's beam and (``feasible``) random feasible
-        sets, each scored by the network's last head, kept when the hand could span them, ranked by ``rank`` and
-        thinned by ``diversity``."""
-        import torch
-
+    def feasible_sets(self, cloud: ObjectCloud, gripper: Gripper, proposal, rng: np.random.Generator) -> np.ndarray:
+        """The index sets (K, N) that ``feasible`` ranks: the network's beam, kept where the hand could span it, then
+        ``candidates`` random feasible sets, each set once (where it first appears)."""
         from egbench.grasp.candidates import candidate_tuples, spannable
-        from egbench.grasp.metrics import cloud_frame, gqs
 
         c = self.config
         n = gripper.n_fingers
         points = np.asarray(cloud.points, float)
         beam = proposal.sets[-1][0].cpu().numpy()
-        beam_scores = proposal.scores[-1][0].cpu().numpy()
-        beam = beam[np.isfinite(beam_scores)]
-        if not c.feasible or n < 2:
-            return beam[: c.top_k], beam_scores[np.isfinite(beam_scores)][: c.top_k]
+        beam = beam[np.isfinite(proposal.scores[-1][0].cpu().numpy())]
         # the random candidates pass these filters already
         beam = spannable(
             points, beam.reshape(-1, n).astype(np.int64), gripper, c.min_separation, True, c.signature_tolerance
         )
         extra = candidate_tuples(points, gripper, rng, c.candidates, c.min_separation, True, c.signature_tolerance)
-        sets = np.concatenate([beam, extra.reshape(-1, n)]).astype(np.int64)
-        if len(sets):
-            _, first = np.unique(np.sort(sets, axis=1), axis=0, return_index=True)
-            sets = sets[np.sort(first)]
+        return first_occurrences(np.concatenate([beam, extra.reshape(-1, n)]).astype(np.int64), len(points))
+
+    def ranked_sets(self, cloud: ObjectCloud, gripper: Gripper, proposal, rng: np.random.Generator, inputs=None):
+        """The ``top_k`` index sets (K, N) and their scores: the network's beam and (``feasible``) random feasible
+        sets, kept when the hand could span them, ranked by ``rank`` (the network's last head, GQS or both) and
+        thinned by ``diversity``. ``inputs``: the cloud's ``network_inputs``, when they are at hand already."""
+        from egbench.grasp.metrics import cloud_frame, gqs, top_gqs
+
+        c = self.config
+        n = gripper.n_fingers
+        points = np.asarray(cloud.points, float)
+        if not c.feasible or n < 2:
+            beam = proposal.sets[-1][0].cpu().numpy()
+            beam_scores = proposal.scores[-1][0].cpu().numpy()
+            return beam[np.isfinite(beam_scores)][: c.top_k], beam_scores[np.isfinite(beam_scores)][: c.top_k]
+        sets = self.feasible_sets(cloud, gripper, proposal, rng)
         if len(sets) == 0:
             return sets, np.zeros(0)
-        model, _ = _model(self.model_path, self.config.device)
-        device = self.config.device
-        from egbench_efficientgrasp.data import centre_xy
-
-        xyz = torch.as_tensor(centre_xy(points))[None].to(device)
-        normals = torch.as_tensor(np.asarray(cloud.normals, np.float32))[None].to(device)
-        g = self.gripper_feature(gripper)[None]
-        with torch.no_grad():
-            h = proposal.features if proposal.features is not None else model.features(xyz, normals, g)[0]
-            net = model.score_sets(min(n, 3), h, xyz, normals, g, torch.as_tensor(sets)[None].to(device))
-        net = net[0].cpu().numpy().astype(float)
         centre, scale = cloud_frame(points)
-        quality = gqs(points[sets], np.asarray(cloud.normals, float)[sets], centre, scale)
+        set_points, set_normals = points[sets], np.asarray(cloud.normals, float)[sets]
+        if c.rank == "gqs":
+            # GQS alone orders the sets: the network's scores of them are not needed, and only the sets that can
+            # reach the top are scored in full (``top_gqs``: the same order and scores as scoring all). With
+            # ``diversity`` the head of the order is walked, a longer one while too few sets survive.
+            head = c.top_k
+            while True:
+                order, quality = top_gqs(set_points, set_normals, centre, scale, head)
+                kept = diverse_head(points, sets[order], c.diversity, c.top_k)
+                if len(kept) == c.top_k or len(order) < head:
+                    return sets[order[kept]], quality[kept]
+                head *= 4
+        import torch
+
+        model, _ = _model(self.model_path, self.config.device)
+        xyz, normals, g = inputs if inputs is not None else self.network_inputs(cloud, gripper)
+        with torch.inference_mode():
+            h = proposal.features if proposal.features is not None else model.features(xyz, normals, g)[0]
+            net = model.score_sets(min(n, 3), h, xyz, normals, g, torch.as_tensor(sets)[None].to(self.config.device))
+        net = net[0].cpu().numpy().astype(float)
+        quality = gqs(set_points, set_normals, centre, scale)
 
         def z(v: np.ndarray) -> np.ndarray:
             return (v - v.mean()) / (v.std() + 1e-9)
 
-        key = {"network": net, "gqs": quality, "blend": z(net) + z(quality)}[c.rank]
+        key = {"network": net, "blend": z(net) + z(quality)}[c.rank]
         order = np.argsort(-key, kind="stable")
-        chosen: list[int] = []
-        for i in order:
-            if c.diversity > 0 and chosen:
-                mine = points[sets[i]]  # (N, 3)
-                others = points[sets[chosen]]  # (C, N, 3)
-                d = np.linalg.norm(mine[None, :, None] - others[:, None], axis=-1).min(-1).max(-1)
-                if (d < c.diversity).any():
-                    continue
-            chosen.append(int(i))
-            if len(chosen) == c.top_k:
-                break
-        return sets[chosen], key[chosen]
+        kept = diverse_head(points, sets[order], c.diversity, c.top_k)
+        return sets[order[kept]], key[order[kept]]
+
+
+def first_occurrences(sets: np.ndarray, n_points: int) -> np.ndarray:
+    """The index sets (K, N) without repeats (the same members in any order), each where it first appears."""
+    if len(sets) == 0:
+        return sets
+    members = np.sort(sets, axis=1)
+    if n_points ** sets.shape[1] < 2**62:
+        # one integer per set (its sorted members as digits base n_points): a 1-D unique instead of a row-wise one
+        key = np.zeros(len(sets), dtype=np.int64)
+        for column in members.T:
+            key = key * n_points + column
+        _, first = np.unique(key, return_index=True)
+    else:
+        _, first = np.unique(members, axis=0, return_index=True)
+    return sets[np.sort(first)]
+
+
+def diverse_head(points: np.ndarray, ranked: np.ndarray, diversity: float, top_k: int) -> list[int]:
+    """Positions of the first ``top_k`` of the ranked index sets (K, N) that keep ``diversity`` (m): a set whose
+    every member lies closer than it to a member of an already kept set is dropped; 0 keeps the first ``top_k``."""
+    if diversity <= 0:
+        return list(range(min(top_k, len(ranked))))
+    kept: list[int] = []
+    for i, members in enumerate(ranked):
+        if kept:
+            mine = points[members]  # (N, 3)
+            others = points[ranked[kept]]  # (C, N, 3)
+            d = np.linalg.norm(mine[None, :, None] - others[:, None], axis=-1).min(-1).max(-1)
+            if (d < diversity).any():
+                continue
+        kept.append(i)
+        if len(kept) == top_k:
+            break
+    return kept
