@@ -44,6 +44,18 @@ def test_coupled_chamfer_matches_rows_as_wholes():
     assert float(coupled_chamfer(r[None], p[None])[0]) == pytest.approx(2 * 9 / 3)
 
 
+def test_farthest_point_sampling_on_cpu_picks_as_the_batched_torch_loop():
+    """The CPU path (numpy, one cloud at a time) and the batched torch loop a GPU runs choose the same indices, on
+    clouds with repeated points (equal distances: the first is taken) and in both precisions."""
+    gen = torch.Generator().manual_seed(1)
+    xyz = torch.rand(3, 500, 3, generator=gen) * 0.1
+    xyz[:, 250:] = xyz[:, :250]  # every point twice
+    for cloud in (xyz, xyz.double(), torch.round(xyz * 50) / 50):  # the last: a grid, many equal distances
+        start = ((cloud - cloud.mean(dim=1, keepdim=True)) ** 2).sum(-1).argmax(dim=1)
+        want = ops.farthest_point_sampling_batched(cloud, 200, start)
+        assert torch.equal(ops.farthest_point_sampling(cloud, 200), want)
+
+
 def test_ops_are_deterministic_and_rigid_invariant():
     gen = torch.Generator().manual_seed(0)
     xyz = torch.rand(2, 300, 3, generator=gen) * 0.1
