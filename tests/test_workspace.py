@@ -79,3 +79,28 @@ def test_signature_within_decides_as_signature_distance(name, rng):
         got = index.signature_within(sets, tolerance)
         np.testing.assert_array_equal(got, want)
         assert 0 < want.sum() < len(sets)  # both decisions occur
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "four_finger", "parallel_jaw"])
+def test_spannable_keeps_what_the_full_distance_matrix_and_signature_distance_keep(name, rng):
+    """Each pair's distance computed once (and reused as the signature) keeps exactly the tuples that the full N × N
+    distance matrix's separation and span rules and ``signature_distance`` keep."""
+    from egbench.grasp.candidates import gripper_span, spannable
+    from egbench.hands.workspace import workspace_index
+
+    gripper = Gripper.load(REPO / "grippers" / name)
+    n = gripper.n_fingers
+    normals = rng.normal(size=(1500, 3))
+    points = normals / np.linalg.norm(normals, axis=1, keepdims=True) * [0.25, 0.03, 0.08] + [0.5, 0.0, 0.08]
+    idx = rng.integers(len(points), size=(20000, n))
+    p = points[idx]
+    distances = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
+    apart = (distances[:, ~np.eye(n, dtype=bool)] >= 0.01).all(axis=1)
+    spanned = apart & (distances.max(axis=(1, 2)) <= gripper_span(gripper))
+    assert 0 < spanned.sum() < apart.sum() < len(idx)  # both rules decide both ways
+    np.testing.assert_array_equal(spannable(points, idx, gripper, 0.01, False, None), idx[apart])
+    np.testing.assert_array_equal(spannable(points, idx, gripper, 0.01, True, None), idx[spanned])
+    for tolerance in (0.002, 0.01):
+        within = workspace_index(gripper).signature_distance(p[spanned], within=tolerance) <= tolerance
+        want = idx[spanned][within]
+        np.testing.assert_array_equal(spannable(points, idx, gripper, 0.01, True, tolerance), want)

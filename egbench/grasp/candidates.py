@@ -3,6 +3,7 @@ dataset generator, so both draw candidates the same way)."""
 
 from __future__ import annotations
 
+import itertools
 from functools import lru_cache
 
 import numpy as np
@@ -39,15 +40,18 @@ def spannable(
     if len(idx) == 0:
         return idx
     n = idx.shape[1]
+    index = workspace_index(gripper) if span_filter or signature_tolerance is not None else None
+    pairs = index.pairs if index is not None else list(itertools.combinations(range(n), 2))
+    # each pair's distance once, computed as ``WorkspaceIndex.signature`` does, so it is the signature too
+    first, second = (list(column) for column in zip(*pairs, strict=True)) if pairs else ([], [])
     p = points[idx]
-    pairwise = np.linalg.norm(p[:, :, None] - p[:, None, :], axis=-1)
-    off_diagonal = ~np.eye(n, dtype=bool)
-    keep = (pairwise[:, off_diagonal] >= min_separation).all(axis=1)
+    pairwise = np.linalg.norm(p[:, first] - p[:, second], axis=-1)  # (K, P)
+    keep = (pairwise >= min_separation).all(axis=1)
     if span_filter:
-        keep &= pairwise.max(axis=(1, 2)) <= gripper_span(gripper)
-    idx = idx[keep]
+        keep &= pairwise.max(axis=1, initial=0.0) <= gripper_span(gripper)
+    idx, pairwise = idx[keep], pairwise[keep]
     if signature_tolerance is not None and len(idx):
-        idx = idx[workspace_index(gripper).signature_within(points[idx], signature_tolerance)]
+        idx = idx[index.signature_within(points[idx], signature_tolerance, pairwise)]
     return idx
 
 

@@ -55,20 +55,40 @@ class WorkspaceIndex:
             best = np.minimum(best, d)
         return best
 
-    def signature_within(self, points: np.ndarray, tolerance: float) -> np.ndarray:
+    @cached_property
+    def row_signatures(self) -> np.ndarray:
+        """(L, P) every workspace row's signature, in the index's pair order (the rows of ``tree``)."""
+        return self.signature(self.tips_palm)
+
+    def signature_within(self, points: np.ndarray, tolerance: float, signature: np.ndarray | None = None) -> np.ndarray:
         """Whether each set's ``signature_distance(points, within=tolerance)`` is ≤ ``tolerance``: (K, N, 3) → (K,)
         bools, the same decision with less work. Sorting is 1-Lipschitz (‖sort a − sort b‖ ≤ ‖a − πb‖ for any
         permutation π), so a set whose sorted signature is farther than the tolerance from every row's sorted
-        signature matches no row in any finger order: one query rejects it. The others are tried order by order as
-        ``signature_distance`` does, each set until one order matches (the minimum is then within)."""
-        signature = self.signature(points)
+        signature matches no row in any finger order: one query rejects it. A set within the tolerance of the row
+        that query found, in some finger order and by a margin far above rounding, is in: the tree's search in that
+        order finds a row at most that far. The others are tried order by order as ``signature_distance`` does,
+        each set until one order matches (the minimum is then within). ``signature``: ``self.signature(points)``
+        when the caller has it already."""
+        signature = self.signature(points) if signature is None else signature
         bound = _search_bound(tolerance)  # signature_distance's, so each order's distance is the same
         # margin for the sorted distances' own rounding: a set is dropped only when far beyond the tolerance
         loose = bound * (1 + 1e-6) + 1e-12
-        d_sorted, _ = self.sorted_tree.query(np.sort(signature, axis=1), k=1, distance_upper_bound=loose)
+        d_sorted, nearest = self.sorted_tree.query(np.sort(signature, axis=1), k=1, distance_upper_bound=loose)
         pending = np.flatnonzero(~(d_sorted > loose))  # NaN stays pending, as signature_distance decides it
         inside = np.zeros(len(signature), dtype=bool)
-        for permuted in self.finger_orders(points.shape[-2]):
+        orders = list(self.finger_orders(points.shape[-2]))
+        # the sure ones, against the found row alone: squared distances a millionth of the tolerance inside it
+        sure_within = (tolerance * (1 - 1e-6)) ** 2
+        unsure = pending[nearest[pending] < len(self.row_signatures)]
+        rows = self.row_signatures[nearest[unsure]]
+        for permuted in orders:
+            if len(unsure) == 0:
+                break
+            sure = ((signature[unsure][:, permuted] - rows) ** 2).sum(axis=1) <= sure_within
+            inside[unsure[sure]] = True
+            unsure, rows = unsure[~sure], rows[~sure]
+        pending = pending[~inside[pending]]
+        for permuted in orders:
             if len(pending) == 0:
                 break
             d, _ = self.tree.query(signature[pending][:, permuted], k=1, distance_upper_bound=bound)
