@@ -45,6 +45,35 @@ def test_fps_is_deterministic_for_a_seed():
     np.testing.assert_array_equal(a, b)
 
 
+def test_fps_chooses_as_the_plain_greedy_loop(rng):
+    """Updating only the slice of points along the longest axis that the new centre can reach chooses what a full
+    pass over every point chooses: on a mirrored half cloud (the completion's case), with repeated points and on a
+    grid (equal distances: the first index is taken), and with a NaN point (every step a full pass)."""
+
+    def plain(points: np.ndarray, m: int, start: int) -> np.ndarray:
+        chosen, dist = [start], np.full(len(points), np.inf)
+        for _ in range(m - 1):
+            squares = (points - points[chosen[-1]]) ** 2
+            dist = np.minimum(dist, (squares[:, 0] + squares[:, 1]) + squares[:, 2])
+            chosen.append(int(dist.argmax()))
+        return np.array(chosen)
+
+    box = trimesh.creation.box(extents=[0.12, 0.06, 0.2])
+    half = sample_surface(np.asarray(box.vertices), np.asarray(box.faces), 3000, rng)[0]
+    half = half[half[:, 0] > 0]
+    clouds = [np.concatenate([half, half * [-1, -1, 1]]), np.tile(rng.normal(size=(400, 3)) * 0.05, (2, 1))]
+    clouds += [
+        np.round(rng.normal(size=(900, 3)) * 20) / 100,
+        np.concatenate([rng.normal(size=(300, 3)), [[np.nan] * 3]]),
+    ]
+    for points in clouds:
+        m = len(points) // 2
+        start = int(np.random.default_rng(7).integers(len(points)))
+        np.testing.assert_array_equal(
+            farthest_point_sampling(points, m, np.random.default_rng(7)), plain(points, m, start)
+        )
+
+
 def test_normals_on_a_known_mesh_point_outward_to_the_viewer(rng):
     v, f = _sphere()
     points, _ = sample_surface(v, f, 6000, rng)

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import bisect
+import math
+
 import numpy as np
 
 
@@ -14,7 +17,7 @@ def farthest_point_sampling(points: np.ndarray, m: int, rng: np.random.Generator
         # Fewer points than asked: keep them all, repeating some so the cloud always has m points.
         extra = rng.choice(n, size=m - n, replace=True) if m > n else np.zeros(0, int)
         return np.concatenate([np.arange(n), extra])
-    # Coordinates as three contiguous rows, and every step six passes into preallocated buffers (the squared
+    # Coordinates as three contiguous rows, and every step's passes into preallocated buffers (the squared
     # distance summed as (dx² + dy²) + dz², in that order, so the choice is the same on every platform's numpy).
     xyz = np.ascontiguousarray(np.asarray(points, float).T)
     chosen = np.empty(m, dtype=int)
@@ -22,15 +25,37 @@ def farthest_point_sampling(points: np.ndarray, m: int, rng: np.random.Generator
     dist = np.full(n, np.inf)
     squares = np.empty((3, n))
     d = np.empty(n)
+    # A step changes only the points nearer the new centre than their current distance, which is at most the
+    # centre's own (the largest): none farther than that along any one axis, as each summand is at most the sum.
+    # With the points sorted along their longest axis, those are a slice, found by bisection; the rest of the
+    # arithmetic is the full pass's, so the choice is the same.
+    finite = bool(np.isfinite(xyz).all())
+    axis = int(np.argmax(xyz.max(axis=1) - xyz.min(axis=1))) if finite else 0
+    order = np.argsort(xyz[axis], kind="stable")
+    along = np.ascontiguousarray(xyz[:, order])
+    keys = along[axis].tolist()
     for i in range(m):
         if i:
             chosen[i] = int(dist.argmax())
         c = chosen[i]
-        np.subtract(xyz, xyz[:, c : c + 1], out=squares)
-        np.square(squares, out=squares)
-        np.add(squares[0], squares[1], out=d)
-        np.add(d, squares[2], out=d)
-        np.minimum(dist, d, out=dist)
+        lo, hi = 0, n
+        if finite:
+            # a hair wider than the largest distance, for its square root's and the subtraction's rounding
+            reach = math.sqrt(dist[c]) * (1 + 1e-9) + 1e-12
+            lo, hi = bisect.bisect_left(keys, xyz[axis, c] - reach), bisect.bisect_right(keys, xyz[axis, c] + reach)
+        if hi - lo > n // 4:  # a full pass costs less than gathering most of the points
+            np.subtract(xyz, xyz[:, c : c + 1], out=squares)
+            np.square(squares, out=squares)
+            np.add(squares[0], squares[1], out=d)
+            np.add(d, squares[2], out=d)
+            np.minimum(dist, d, out=dist)
+            continue
+        near = order[lo:hi]
+        part = along[:, lo:hi] - xyz[:, c : c + 1]
+        np.square(part, out=part)
+        step = part[0] + part[1]
+        step += part[2]
+        dist[near] = np.minimum(dist[near], step)
     return chosen
 
 
