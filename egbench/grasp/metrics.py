@@ -65,17 +65,24 @@ def top_gqs(
         scores = gqs(points, outward_normals, centre, scale)
         best = np.argsort(-scores, kind="stable")[:k]
         return best, scores[best]
-    x = (np.asarray(points, float) - centre) / scale
-    c = -np.asarray(outward_normals, float)
-    c = c / np.linalg.norm(c, axis=-1, keepdims=True)
-    bound = np.sum(c.sum(axis=1) ** 2, axis=1) + np.sum(np.cross(x, c).sum(axis=1) ** 2, axis=1)
+    # coordinates as (3, K, N) planes: every product below is one pass over contiguous (K, N) arrays
+    x, y, z = (np.moveaxis(np.asarray(points, float), -1, 0) - np.asarray(centre, float)[:, None, None]) / scale
+    o = np.moveaxis(np.asarray(outward_normals, float), -1, 0)
+    cx, cy, cz = -o / np.sqrt(o[0] ** 2 + o[1] ** 2 + o[2] ** 2)
+    force = cx.sum(axis=1) ** 2 + cy.sum(axis=1) ** 2 + cz.sum(axis=1) ** 2
+    torque = (
+        (y * cz - z * cy).sum(axis=1) ** 2 + (z * cx - x * cz).sum(axis=1) ** 2 + (x * cy - y * cx).sum(axis=1) ** 2
+    )
+    bound = force + torque
     # A lower bound of the E that ``gqs`` computes, whatever its rounding (components of order 1, errors ~1e-15),
     # and the highest score it allows, with room for exp's last-place error.
     bound = bound * (1 - 1e-9) - 1e-12
     highest = 2.0 - 2.0 / (1.0 + np.exp(-bound)) + 1e-12
-    order = np.argsort(bound, kind="stable")
     m = 4 * k + 256
     while True:
+        # the m smallest bounds, ties in any order: whichever sets are scored, the ones left out score strictly
+        # below the k-th best when the loop ends, so they cannot change the top k or its order
+        order = np.argpartition(bound, m - 1) if m < n else np.arange(n)
         chosen = np.sort(order[:m])
         scores = gqs(points[chosen], outward_normals[chosen], centre, scale)
         best = np.argsort(-scores, kind="stable")[:k]
