@@ -44,6 +44,18 @@ def test_coupled_chamfer_matches_rows_as_wholes():
     assert float(coupled_chamfer(r[None], p[None])[0]) == pytest.approx(2 * 9 / 3)
 
 
+def test_farthest_point_sampling_on_cpu_picks_as_the_batched_torch_loop():
+    """The CPU path (numpy, one cloud at a time) and the batched torch loop a GPU runs choose the same indices, on
+    clouds with repeated points (equal distances: the first is taken) and in both precisions."""
+    gen = torch.Generator().manual_seed(1)
+    xyz = torch.rand(3, 500, 3, generator=gen) * 0.1
+    xyz[:, 250:] = xyz[:, :250]  # every point twice
+    for cloud in (xyz, xyz.double(), torch.round(xyz * 50) / 50):  # the last: a grid, many equal distances
+        start = ((cloud - cloud.mean(dim=1, keepdim=True)) ** 2).sum(-1).argmax(dim=1)
+        want = ops.farthest_point_sampling_batched(cloud, 200, start)
+        assert torch.equal(ops.farthest_point_sampling(cloud, 200), want)
+
+
 def test_ops_are_deterministic_and_rigid_invariant():
     gen = torch.Generator().manual_seed(0)
     xyz = torch.rand(2, 300, 3, generator=gen) * 0.1
@@ -270,6 +282,41 @@ def test_generator_proposes_n_finger_sets_and_caches_the_gripper_feature(tiny_ru
         assert (near[np.tril_indices(len(P), -1)] >= 0.01 - 1e-9).all()
     assert len(generator._features) == 2
     assert EfficientGraspConfig.model_validate(generator.config.model_dump(mode="json")) == generator.config
+
+
+@pytest.mark.parametrize("diversity", [0.0, 0.01])
+def test_ranking_by_gqs_proposes_what_scoring_every_set_proposes(diversity):
+    """``rank: gqs`` scores in full only the sets that can reach the top (``top_gqs``) and leaves the network's
+    scores of them out: the same sets, in the same order, with the same scores to the bit as scoring every feasible
+    set by GQS and walking that order (the shipped model, a real gripper, the half of a sphere a camera sees)."""
+    from egbench.grasp.metrics import cloud_frame, gqs
+    from egbench.hands.folders import gripper_by_name_or_folder
+    from egbench.interfaces import ObjectCloud
+    from egbench_efficientgrasp.generator import EfficientGraspConfig, EfficientGraspContactGenerator
+
+    rng = np.random.default_rng(4)
+    v = rng.normal(size=(600, 3))
+    v = v[v[:, 0] < 0.2] / np.linalg.norm(v[v[:, 0] < 0.2], axis=1, keepdims=True)
+    observed = ObjectCloud(v * 0.04 + np.array([0.5, 0.0, 0.04]), v)
+    generator = EfficientGraspContactGenerator(EfficientGraspConfig(diversity=diversity, candidates=4096))
+    gripper = gripper_by_name_or_folder("barrett_bh8_280")
+    got = generator.propose(observed, gripper, np.random.default_rng(0))
+
+    cloud = generator.input_cloud(observed)
+    proposal = generator.scores(cloud, gripper)
+    sets = generator.feasible_sets(cloud, gripper, proposal, np.random.default_rng(0))
+    quality = gqs(cloud.points[sets], cloud.normals[sets], *cloud_frame(cloud.points))
+    kept: list[int] = []
+    for i in np.argsort(-quality, kind="stable"):
+        near = np.linalg.norm(cloud.points[sets[i]][None, :, None] - cloud.points[sets[kept]][:, None], axis=-1)
+        if diversity > 0 and kept and (near.min(-1).max(-1) < diversity).any():
+            continue
+        kept.append(int(i))
+        if len(kept) == generator.config.top_k:
+            break
+    assert len(got) == len(kept) == generator.config.top_k
+    for proposed, i in zip(got, kept, strict=True):
+        assert np.array_equal(proposed.points, cloud.points[sets[i]]) and proposed.score == quality[i]
 
 
 @pytest.mark.slow
