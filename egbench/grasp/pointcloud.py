@@ -17,14 +17,21 @@ def farthest_point_sampling(points: np.ndarray, m: int, rng: np.random.Generator
         # Fewer points than asked: keep them all, repeating some so the cloud always has m points.
         extra = rng.choice(n, size=m - n, replace=True) if m > n else np.zeros(0, int)
         return np.concatenate([np.arange(n), extra])
-    # Coordinates as three contiguous rows, and every step's passes into preallocated buffers (the squared
-    # distance summed as (dx² + dy²) + dz², in that order, so the choice is the same on every platform's numpy).
-    xyz = np.ascontiguousarray(np.asarray(points, float).T)
+    return farthest_points_from(np.asarray(points, float), m, int(rng.integers(n)))
+
+
+def farthest_points_from(points: np.ndarray, m: int, start: int) -> np.ndarray:
+    """``m`` (≤ len(points)) indices of greedy farthest point sampling from ``start``, computed in the points' own
+    precision: each squared distance summed as (dx² + dy²) + dz², in that order, and the first of equal distances
+    taken, so the choice is the same on every platform's numpy (and as a batched torch loop doing the same)."""
+    n = len(points)
+    # Coordinates as three contiguous rows, and every step's passes into preallocated buffers.
+    xyz = np.ascontiguousarray(np.asarray(points).T)
     chosen = np.empty(m, dtype=int)
-    chosen[0] = rng.integers(n)
-    dist = np.full(n, np.inf)
-    squares = np.empty((3, n))
-    d = np.empty(n)
+    chosen[0] = start
+    dist = np.full(n, np.inf, dtype=xyz.dtype)
+    squares = np.empty_like(xyz)
+    d = np.empty_like(dist)
     # A step changes only the points nearer the new centre than their current distance, which is at most the
     # centre's own (the largest): none farther than that along any one axis, as each summand is at most the sum.
     # With the points sorted along their longest axis, those are a slice, found by bisection; the rest of the
@@ -34,14 +41,15 @@ def farthest_point_sampling(points: np.ndarray, m: int, rng: np.random.Generator
     order = np.argsort(xyz[axis], kind="stable")
     along = np.ascontiguousarray(xyz[:, order])
     keys = along[axis].tolist()
+    # a hair wider than the largest distance, for its square root's and the subtraction's rounding in this precision
+    widen = max(1e-9, 1e3 * float(np.finfo(xyz.dtype).eps))
     for i in range(m):
         if i:
             chosen[i] = int(dist.argmax())
         c = chosen[i]
         lo, hi = 0, n
         if finite:
-            # a hair wider than the largest distance, for its square root's and the subtraction's rounding
-            reach = math.sqrt(dist[c]) * (1 + 1e-9) + 1e-12
+            reach = math.sqrt(dist[c]) * (1 + widen) + 1e-12
             lo, hi = bisect.bisect_left(keys, xyz[axis, c] - reach), bisect.bisect_right(keys, xyz[axis, c] + reach)
         if hi - lo > n // 4:  # a full pass costs less than gathering most of the points
             np.subtract(xyz, xyz[:, c : c + 1], out=squares)

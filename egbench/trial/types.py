@@ -55,7 +55,7 @@ class ExecutionOutcome:
     sim_steps: int
     trace: dict[str, Any] = dataclasses.field(default_factory=dict)  # time series for the recorder
     # (N,) each finger's normal force on the object at the end of the approach, before closing (N): a finger already
-    # pressing there met the object on its way and is stopped far from its contact (docs/backends.md)
+    # pressing there met the object on its way and is stopped far from its contact (docs/efficientgrasp.md)
     approach_force_n: np.ndarray | None = None
     # (N, 3) each fingertip where it first touched the object while closing (NaN: never)
     first_touch_world: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))

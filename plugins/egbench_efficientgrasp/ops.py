@@ -28,8 +28,10 @@ def farthest_point_sampling(xyz: torch.Tensor, count: int) -> torch.Tensor:
     farthest = ((xyz - xyz.mean(dim=1, keepdim=True)) ** 2).sum(-1).argmax(dim=1)
     if xyz.device.type == "cpu":
         # one cloud at a time in numpy: the same arithmetic, a fraction of torch's overhead per step
+        from egbench.grasp.pointcloud import farthest_points_from
+
         points = xyz.detach().numpy()
-        chosen = [_farthest_point_sampling(points[b], count, int(farthest[b])) for b in range(B)]
+        chosen = [farthest_points_from(points[b], count, int(farthest[b])) for b in range(B)]
         return torch.as_tensor(np.stack(chosen)).reshape(B, count)
     return farthest_point_sampling_batched(xyz, count, farthest)
 
@@ -45,26 +47,6 @@ def farthest_point_sampling_batched(xyz: torch.Tensor, count: int, farthest: tor
         d = ((xyz - xyz[batch, farthest].unsqueeze(1)) ** 2).sum(-1)
         nearest = torch.minimum(nearest, d)
         farthest = nearest.argmax(dim=1)
-    return index
-
-
-def _farthest_point_sampling(xyz: np.ndarray, count: int, start: int) -> np.ndarray:
-    """(M, 3) → (count,) indices from ``start``, computed as the torch loop does in xyz's precision: each squared
-    distance summed as (dx² + dy²) + dz², the first of equal distances taken, so the indices are the same."""
-    columns = np.ascontiguousarray(xyz.T)  # (3, M): every step's passes over contiguous rows
-    index = np.empty(count, dtype=np.int64)
-    nearest = np.full(len(xyz), np.inf, dtype=xyz.dtype)
-    squares = np.empty_like(columns)
-    d = np.empty_like(nearest)
-    farthest = start
-    for i in range(count):
-        index[i] = farthest
-        np.subtract(columns, columns[:, farthest : farthest + 1], out=squares)
-        np.square(squares, out=squares)
-        np.add(squares[0], squares[1], out=d)
-        np.add(d, squares[2], out=d)
-        np.minimum(nearest, d, out=nearest)
-        farthest = int(nearest.argmax())
     return index
 
 
