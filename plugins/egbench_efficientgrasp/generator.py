@@ -152,8 +152,7 @@ class EfficientGraspContactGenerator:
         c = self.config
         n = gripper.n_fingers
         points = np.asarray(cloud.points, float)
-        beam = proposal.sets[-1][0].cpu().numpy()
-        beam = beam[np.isfinite(proposal.scores[-1][0].cpu().numpy())]
+        beam, _ = finite_beam(proposal)
         # the random candidates pass these filters already
         beam = spannable(
             points, beam.reshape(-1, n).astype(np.int64), gripper, c.min_separation, True, c.signature_tolerance
@@ -171,9 +170,8 @@ class EfficientGraspContactGenerator:
         n = gripper.n_fingers
         points = np.asarray(cloud.points, float)
         if not c.feasible or n < 2:
-            beam = proposal.sets[-1][0].cpu().numpy()
-            beam_scores = proposal.scores[-1][0].cpu().numpy()
-            return beam[np.isfinite(beam_scores)][: c.top_k], beam_scores[np.isfinite(beam_scores)][: c.top_k]
+            beam, beam_scores = finite_beam(proposal)
+            return beam[: c.top_k], beam_scores[: c.top_k]
         sets = self.feasible_sets(cloud, gripper, proposal, rng)
         if len(sets) == 0:
             return sets, np.zeros(0)
@@ -207,6 +205,14 @@ class EfficientGraspContactGenerator:
         order = np.argsort(-key, kind="stable")
         kept = diverse_head(points, sets[order], c.diversity, c.top_k)
         return sets[order[kept]], key[order[kept]]
+
+
+def finite_beam(proposal) -> tuple[np.ndarray, np.ndarray]:
+    """The last stage's beam of the first cloud, index sets (K, N) and scores, without the masked (−inf) entries."""
+    beam = proposal.sets[-1][0].cpu().numpy()
+    scores = proposal.scores[-1][0].cpu().numpy()
+    finite = np.isfinite(scores)
+    return beam[finite], scores[finite]
 
 
 def first_occurrences(sets: np.ndarray, n_points: int) -> np.ndarray:
