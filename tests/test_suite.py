@@ -1,5 +1,5 @@
 import pytest
-from conftest import write_suite
+from conftest import REPO, write_suite
 
 from egbench.config.suite import expand, load_suite
 from egbench.errors import ConfigError
@@ -142,11 +142,13 @@ def test_object_set_options_are_checked(tmp_path, registry):
     assert "object_sets.0.options.shapes" in str(exc.value)
 
 
-def test_every_shipped_suite_is_valid(registry):
-    from conftest import REPO
-
-    for path in sorted((REPO / "suites").glob("*.yaml")):
-        assert expand(load_suite(path), registry), path
+@pytest.mark.parametrize("path", sorted((REPO / "suites").glob("*.yaml")), ids=lambda path: path.name)
+def test_every_shipped_suite_is_valid(path, registry, request):
+    if "shared/assets" in path.read_text():
+        # a suite on the third-party objects: checked where they are (skipped without, failed under CI's
+        # EGBENCH_REQUIRE_SHARED=1), so a clone outside the workplace still passes
+        request.getfixturevalue("shared_assets")
+    assert expand(load_suite(path), registry), path
 
 
 def test_a_yaml_alias_bomb_is_refused_before_it_expands(tmp_path):
