@@ -81,3 +81,36 @@ def test_top_gqs_ranks_as_scoring_every_set_bit_for_bit(rng, n_fingers):
                 got_index, got_score = top_gqs(points, normals, centre, scale, k)
             np.testing.assert_array_equal(got_index, want_index)
             assert got_score.tobytes() == want_score.tobytes()
+
+
+@pytest.mark.parametrize("n_fingers", [2, 3])
+def test_top_gqs_with_accept_ranks_as_filtering_first_and_asks_only_about_scored_sets(rng, n_fingers):
+    """``accept`` gives what dropping the refused sets first gives (indices back into all sets, the same scores to
+    the bit, ties in index order) and asks about each set at most once; a filter that refuses everything gives
+    nothing."""
+    centre, scale = np.array([0.0, 0.01, 0.0]), 0.06
+    for case in range(6):
+        count = int(rng.integers(2000, 9000))
+        points = rng.normal(size=(count, n_fingers, 3)) * 0.04
+        normals = rng.normal(size=(count, n_fingers, 3))
+        if case % 2 == 0:
+            points[count // 2 :] = points[: count - count // 2]
+            normals[count // 2 :] = normals[: count - count // 2]
+        refused = rng.random(count) < (0.3, 0.9, 0.99)[case % 3]
+        asked: list[np.ndarray] = []
+
+        def accept(chosen, asked=asked, refused=refused):
+            asked.append(chosen.copy())
+            return ~refused[chosen]
+
+        for k in (1, 20):
+            asked.clear()
+            keep = np.flatnonzero(~refused)
+            want_index, want_score = _ranked_by_scoring_all(points[keep], normals[keep], centre, scale, k)
+            got_index, got_score = top_gqs(points, normals, centre, scale, k, accept)
+            np.testing.assert_array_equal(got_index, keep[want_index])
+            assert got_score.tobytes() == want_score.tobytes()
+            every = np.concatenate(asked)
+            assert len(every) == len(np.unique(every))
+    nothing, scores = top_gqs(points, normals, centre, scale, 20, lambda chosen: np.zeros(len(chosen), bool))
+    assert len(nothing) == len(scores) == 0

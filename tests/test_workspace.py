@@ -104,3 +104,34 @@ def test_spannable_keeps_what_the_full_distance_matrix_and_signature_distance_ke
         within = workspace_index(gripper).signature_distance(p[spanned], within=tolerance) <= tolerance
         want = idx[spanned][within]
         np.testing.assert_array_equal(spannable(points, idx, gripper, 0.01, True, tolerance), want)
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "robotiq_3f"])
+def test_the_random_generator_proposes_what_filtering_every_candidate_by_signature_first_proposes(name, rng):
+    """The random generator checks the workspace signature only of the sets that can reach its top by GQS
+    (``signature_accept``): the same sets, in the same order, with the same scores to the bit as filtering every
+    candidate first and ranking the rest (the earlier code), and the signature does refuse some of the top."""
+    from egbench.grasp.candidates import candidate_tuples
+    from egbench.grasp.metrics import cloud_frame, gqs
+    from egbench.interfaces import ObjectCloud
+    from egbench_random.generator import RandomConfig, RandomContactGenerator
+
+    gripper = Gripper.load(REPO / "grippers" / name)
+    normals = rng.normal(size=(1500, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    cloud = ObjectCloud(normals * [0.2, 0.05, 0.05] + [0.5, 0.0, 0.08], normals)  # long: some sets span no row
+    config = RandomConfig(candidates=8192)
+    got = RandomContactGenerator(config).propose(cloud, gripper, np.random.default_rng(5))
+
+    def ranked(tolerance):
+        idx = candidate_tuples(cloud.points, gripper, np.random.default_rng(5), 8192, 0.01, True, tolerance)
+        scores = gqs(cloud.points[idx], cloud.normals[idx], *cloud_frame(cloud.points))
+        order = np.argsort(-scores, kind="stable")[: config.top_k]
+        return idx[order], scores[order]
+
+    want, want_scores = ranked(config.signature_tolerance)
+    assert len(got) == len(want) == config.top_k
+    for proposed, members, score in zip(got, want, want_scores, strict=True):
+        assert np.array_equal(proposed.points, cloud.points[members]) and proposed.score == score
+    unfiltered, _ = ranked(None)
+    assert not np.array_equal(unfiltered, want)  # the signature refused some of the unfiltered top

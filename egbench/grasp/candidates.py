@@ -4,6 +4,7 @@ dataset generator, so both draw candidates the same way)."""
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
@@ -53,6 +54,19 @@ def spannable(
     if signature_tolerance is not None and len(idx):
         idx = idx[index.signature_within(points[idx], signature_tolerance, pairwise)]
     return idx
+
+
+def signature_accept(
+    points: np.ndarray, idx: np.ndarray, gripper: Gripper, signature_tolerance: float | None
+) -> Callable[[np.ndarray], np.ndarray] | None:
+    """``top_gqs``'s ``accept`` for the index sets ``idx`` (K, N) of ``points``: whether each asked set's pairwise
+    distances match a workspace row within ``signature_tolerance``, as ``spannable`` decides it (None: no such
+    rule). Ranking the span-filtered sets with it gives what filtering all of them first gives, while the
+    signature's KD-tree queries run only on the sets that can reach the top."""
+    if signature_tolerance is None:
+        return None
+    index = workspace_index(gripper)
+    return lambda chosen: index.signature_within(points[idx[chosen]], signature_tolerance)
 
 
 @lru_cache(maxsize=32)

@@ -9,6 +9,7 @@ characteristic length, c the inward unit normals, ε = 0.01.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 
 import numpy as np
 
@@ -51,7 +52,12 @@ def gqs(points: np.ndarray, outward_normals: np.ndarray, centre: np.ndarray, sca
 
 
 def top_gqs(
-    points: np.ndarray, outward_normals: np.ndarray, centre: np.ndarray, scale: float, k: int
+    points: np.ndarray,
+    outward_normals: np.ndarray,
+    centre: np.ndarray,
+    scale: float,
+    k: int,
+    accept: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` best of K sets by GQS, as ``np.argsort(-gqs(...), kind="stable")[:k]`` ranks them (ties in index
     order), and their scores: (indices (≤ k,), scores), bit for bit what scoring every set gives.
@@ -59,12 +65,27 @@ def top_gqs(
     Most sets of a random draw are far from force closure and never reach the top: E ≥ ‖G c‖² (the eigenvalue term
     is ≥ 0), and ‖G c‖² — the net force and torque of the unit normals — costs a fraction of E's 6 × 6 eigenvalues.
     So E is computed exactly only for the sets with the smallest bound, more of them until every other set's bound
-    scores strictly below the k-th best exact score; each set's score is computed row by row as in ``gqs``."""
+    scores strictly below the k-th best exact score; each set's score is computed row by row as in ``gqs``.
+
+    ``accept`` (indices (M,) → bools (M,)): rank only the sets it accepts, as if the others had been dropped first
+    (indices still into all K). It is asked only about the sets scored in full, each once, so a costly filter (the
+    workspace signature) runs on the few hundred sets that can reach the top instead of on every one."""
     n = len(points)
+    verdict = np.zeros(n, dtype=np.int8)  # 0 not asked, 1 accepted, -1 refused
+
+    def accepted(chosen: np.ndarray) -> np.ndarray:
+        if accept is None:
+            return np.ones(len(chosen), dtype=bool)
+        ask = chosen[verdict[chosen] == 0]
+        if len(ask):
+            verdict[ask] = np.where(np.asarray(accept(ask), dtype=bool), 1, -1)
+        return verdict[chosen] == 1
+
     if n <= 4 * k + 256:
-        scores = gqs(points, outward_normals, centre, scale)
+        keep = np.flatnonzero(accepted(np.arange(n)))
+        scores = gqs(points[keep], outward_normals[keep], centre, scale)
         best = np.argsort(-scores, kind="stable")[:k]
-        return best, scores[best]
+        return keep[best], scores[best]
     # coordinates as (3, K, N) planes: every product below is one pass over contiguous (K, N) arrays
     x, y, z = (np.moveaxis(np.asarray(points, float), -1, 0) - np.asarray(centre, float)[:, None, None]) / scale
     o = np.moveaxis(np.asarray(outward_normals, float), -1, 0)
@@ -84,6 +105,7 @@ def top_gqs(
         # below the k-th best when the loop ends, so they cannot change the top k or its order
         order = np.argpartition(bound, m - 1) if m < n else np.arange(n)
         chosen = np.sort(order[:m])
+        chosen = chosen[accepted(chosen)]
         scores = gqs(points[chosen], outward_normals[chosen], centre, scale)
         best = np.argsort(-scores, kind="stable")[:k]
         # NaN anywhere compares False: then every set is scored

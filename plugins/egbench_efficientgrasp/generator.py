@@ -144,7 +144,9 @@ class EfficientGraspContactGenerator:
             out.append(ContactSet(points=cloud.points[index], normals=cloud.normals[index], score=float(score)))
         return out
 
-    def feasible_sets(self, cloud: ObjectCloud, gripper: Gripper, proposal, rng: np.random.Generator) -> np.ndarray:
+    def feasible_sets(
+        self, cloud: ObjectCloud, gripper: Gripper, proposal, rng: np.random.Generator, signature: bool = True
+    ) -> np.ndarray:
         """The index sets (K, N) that ``feasible`` ranks: the network's beam, kept where the hand could span it, then
         ``candidates`` random feasible sets, each set once (where it first appears)."""
         from egbench.grasp.candidates import candidate_tuples, spannable
@@ -154,16 +156,16 @@ class EfficientGraspContactGenerator:
         points = np.asarray(cloud.points, float)
         beam, _ = finite_beam(proposal)
         # the random candidates pass these filters already
-        beam = spannable(
-            points, beam.reshape(-1, n).astype(np.int64), gripper, c.min_separation, True, c.signature_tolerance
-        )
-        extra = candidate_tuples(points, gripper, rng, c.candidates, c.min_separation, True, c.signature_tolerance)
+        tolerance = c.signature_tolerance if signature else None
+        beam = spannable(points, beam.reshape(-1, n).astype(np.int64), gripper, c.min_separation, True, tolerance)
+        extra = candidate_tuples(points, gripper, rng, c.candidates, c.min_separation, True, tolerance)
         return first_occurrences(np.concatenate([beam, extra.reshape(-1, n)]).astype(np.int64), len(points))
 
     def ranked_sets(self, cloud: ObjectCloud, gripper: Gripper, proposal, rng: np.random.Generator, inputs=None):
         """The ``top_k`` index sets (K, N) and their scores: the network's beam and (``feasible``) random feasible
         sets, kept when the hand could span them, ranked by ``rank`` (the network's last head, GQS or both) and
         thinned by ``diversity``. ``inputs``: the cloud's ``network_inputs``, when they are at hand already."""
+        from egbench.grasp.candidates import signature_accept
         from egbench.grasp.metrics import cloud_frame, gqs, top_gqs
 
         c = self.config
@@ -172,18 +174,22 @@ class EfficientGraspContactGenerator:
         if not c.feasible or n < 2:
             beam, beam_scores = finite_beam(proposal)
             return beam[: c.top_k], beam_scores[: c.top_k]
-        sets = self.feasible_sets(cloud, gripper, proposal, rng)
+        # GQS alone orders the sets under ``rank: gqs``: the workspace signature is then checked only for the sets
+        # that can reach the top (``signature_accept``), not for every candidate
+        by_gqs = c.rank == "gqs"
+        sets = self.feasible_sets(cloud, gripper, proposal, rng, signature=not by_gqs)
         if len(sets) == 0:
             return sets, np.zeros(0)
         centre, scale = cloud_frame(points)
         set_points, set_normals = points[sets], np.asarray(cloud.normals, float)[sets]
-        if c.rank == "gqs":
-            # GQS alone orders the sets: the network's scores of them are not needed, and only the sets that can
-            # reach the top are scored in full (``top_gqs``: the same order and scores as scoring all). With
-            # ``diversity`` the head of the order is walked, a longer one while too few sets survive.
+        if by_gqs:
+            # The network's scores of the sets are not needed, and only the sets that can reach the top are scored
+            # in full (``top_gqs``: the same order and scores as filtering and scoring all). With ``diversity`` the
+            # head of the order is walked, a longer one while too few sets survive.
+            accept = signature_accept(points, sets, gripper, c.signature_tolerance)
             head = c.top_k
             while True:
-                order, quality = top_gqs(set_points, set_normals, centre, scale, head)
+                order, quality = top_gqs(set_points, set_normals, centre, scale, head, accept)
                 kept = diverse_head(points, sets[order], c.diversity, c.top_k)
                 if len(kept) == c.top_k or len(order) < head:
                     return sets[order[kept]], quality[kept]

@@ -6,7 +6,7 @@ import numpy as np
 from pydantic import ConfigDict, Field
 
 from egbench.config.versioned import Versioned
-from egbench.grasp.candidates import candidate_tuples
+from egbench.grasp.candidates import candidate_tuples, signature_accept
 from egbench.grasp.completion import COMPLETION_CHOICES, Completion, complete_cloud
 from egbench.grasp.metrics import cloud_frame, top_gqs
 from egbench.hands.gripper import Gripper
@@ -43,14 +43,14 @@ class RandomContactGenerator:
     def propose(self, cloud: ObjectCloud, gripper: Gripper, rng: np.random.Generator) -> list[ContactSet]:
         cfg = self.config
         cloud = self.input_cloud(cloud)
-        idx = candidate_tuples(
-            cloud.points, gripper, rng, cfg.candidates, cfg.min_separation, cfg.span_filter, cfg.signature_tolerance
-        )
+        idx = candidate_tuples(cloud.points, gripper, rng, cfg.candidates, cfg.min_separation, cfg.span_filter)
         if len(idx) == 0:
             return []
         centre, scale = cloud_frame(cloud.points)
-        # the top_k by GQS, scoring in full only the sets that can reach them (the same ranking as scoring all)
-        best, scores = top_gqs(cloud.points[idx], cloud.normals[idx], centre, scale, cfg.top_k)
+        # the top_k by GQS of the sets that match the workspace signature, scoring in full and checking the
+        # signature of only the sets that can reach them (the same ranking as filtering and scoring all)
+        accept = signature_accept(cloud.points, idx, gripper, cfg.signature_tolerance)
+        best, scores = top_gqs(cloud.points[idx], cloud.normals[idx], centre, scale, cfg.top_k, accept)
         return [
             ContactSet(points=cloud.points[idx[i]], normals=cloud.normals[idx[i]], score=float(score))
             for i, score in zip(best, scores, strict=True)
