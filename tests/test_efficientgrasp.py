@@ -319,6 +319,34 @@ def test_ranking_by_gqs_proposes_what_scoring_every_set_proposes(diversity):
         assert np.array_equal(proposed.points, cloud.points[sets[i]]) and proposed.score == quality[i]
 
 
+def test_a_pool_draws_every_proposed_contact_among_the_points_stage_1_scores_highest():
+    """``pool: P`` draws the random sets among the P points stage 1 scores highest (the beam's members are among
+    its k₁ ≤ P best already), so every proposed contact is one of them; without it contacts fall elsewhere too; the
+    default's trial ids do not change (``pool`` is dumped only when set)."""
+    from egbench.hands.folders import gripper_by_name_or_folder
+    from egbench.interfaces import ObjectCloud
+    from egbench_efficientgrasp.generator import EfficientGraspConfig, EfficientGraspContactGenerator
+
+    rng = np.random.default_rng(4)
+    v = rng.normal(size=(800, 3))
+    v = v[v[:, 0] < 0.2] / np.linalg.norm(v[v[:, 0] < 0.2], axis=1, keepdims=True)
+    observed = ObjectCloud(v * [0.05, 0.03, 0.04] + np.array([0.5, 0.0, 0.04]), v)
+    gripper = gripper_by_name_or_folder("robotiq_3f")
+    assert "pool" not in EfficientGraspConfig().model_dump() and EfficientGraspConfig(pool=128).model_dump()["pool"]
+    outside = {}
+    for pool in (0, 128):
+        generator = EfficientGraspContactGenerator(EfficientGraspConfig(candidates=4096, pool=pool))
+        sets = generator.propose(observed, gripper, np.random.default_rng(0))
+        assert len(sets) == generator.config.top_k
+        cloud = generator.input_cloud(observed)
+        logits = generator.scores(cloud, gripper).point_logits[0].numpy()
+        head = cloud.points[np.argsort(-logits, kind="stable")[:128]]
+        members = np.concatenate([s.points for s in sets])
+        nearest = np.linalg.norm(members[:, None] - head[None], axis=-1).min(axis=1)
+        outside[pool] = int((nearest > 0).sum())
+    assert outside[128] == 0 < outside[0]
+
+
 @pytest.mark.slow
 def test_train_and_eval_pssn_from_the_command_line(tmp_path, tiny_run):
     from test_cli import egbench

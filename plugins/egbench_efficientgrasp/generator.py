@@ -10,8 +10,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
+from egbench.config.versioned import Versioned
 from egbench.errors import ConfigError
 from egbench.grasp.completion import COMPLETION_CHOICES, Completion, complete_cloud
 from egbench.hands.gripper import Gripper
@@ -25,8 +26,11 @@ def shipped_model_path() -> Path:
     return CHECKPOINT_DIR / SHIPPED
 
 
-class EfficientGraspConfig(BaseModel):
+class EfficientGraspConfig(Versioned):
+    """Fields in ``ADDED`` are dumped only when set, so suites without them keep their trial ids."""
+
     model_config = ConfigDict(extra="forbid", frozen=True)
+    ADDED = ("pool",)
     checkpoint: str | None = Field(None, description="model.pt to use (default: the shipped small model)")
     top_k: int = Field(20, ge=1, description="how many ranked sets are returned")
     k1: int | None = Field(None, ge=1, description="points kept by stage 1 (default: the model's)")
@@ -40,6 +44,12 @@ class EfficientGraspConfig(BaseModel):
     )
     candidates: int = Field(
         32768, ge=0, description="random N-tuples drawn, filtered and scored by the network (as many as `random`)"
+    )
+    pool: int = Field(
+        0,
+        ge=0,
+        description="draw the `candidates` random sets among the `pool` points stage 1 scores highest, so that the "
+        "network's point scores choose where contacts go (0, the default: among every point of the cloud)",
     )
     min_separation: float = Field(0.01, ge=0, description="smallest distance between two contacts (m)")
     signature_tolerance: float = Field(0.01, gt=0, description="the workspace signature filter's tolerance (m)")
@@ -158,7 +168,13 @@ class EfficientGraspContactGenerator:
         # the random candidates pass these filters already
         tolerance = c.signature_tolerance if signature else None
         beam = spannable(points, beam.reshape(-1, n).astype(np.int64), gripper, c.min_separation, True, tolerance)
-        extra = candidate_tuples(points, gripper, rng, c.candidates, c.min_separation, True, tolerance)
+        if c.pool:
+            # the stage-1 ranking (ties by index), the random sets drawn among its head
+            logits = proposal.point_logits[0].cpu().numpy()
+            head = np.argsort(-logits, kind="stable")[: c.pool]
+            extra = head[candidate_tuples(points[head], gripper, rng, c.candidates, c.min_separation, True, tolerance)]
+        else:
+            extra = candidate_tuples(points, gripper, rng, c.candidates, c.min_separation, True, tolerance)
         return first_occurrences(np.concatenate([beam, extra.reshape(-1, n)]).astype(np.int64), len(points))
 
     def ranked_sets(self, cloud: ObjectCloud, gripper: Gripper, proposal, rng: np.random.Generator, inputs=None):
