@@ -10,7 +10,9 @@ Every view of the split (positives or not), GQS in the object's true frame as tr
 and median wall-clock ms of a ``propose`` (after one untimed ``propose`` of the same view, which builds the gripper
 feature), its mean CPU ms (``time.process_time``, which a loaded machine distorts least), and a digest of every
 proposal (each set's points, normals and score, and the stage-1 point scores: equal digests, the same proposals bit
-for bit); per checkout the peak RSS of its interpreter. ``--config`` overrides a field of the generator's config in
+for bit); the share of the returned sets that are the network's own (its last stage's beam, not random candidates
+it let through: with ``rank: gqs`` the candidates outnumber the beam a thousandfold); per checkout the peak RSS of
+its interpreter. ``--config`` overrides a field of the generator's config in
 every checkout (``candidates=4096``), to measure a non-default setting. Run on demand, never in CI.
 """
 
@@ -37,7 +39,7 @@ from egbench.grasp.candidates import candidate_tuples
 from egbench.grasp.metrics import gqs
 from egbench.hands.folders import gripper_by_name_or_folder
 from egbench.interfaces import ObjectCloud
-from egbench_efficientgrasp.generator import EfficientGraspConfig, EfficientGraspContactGenerator
+from egbench_efficientgrasp.generator import EfficientGraspConfig, EfficientGraspContactGenerator, finite_beam
 from egbench_random.generator import RandomContactGenerator
 
 args = json.loads(sys.argv[1])
@@ -58,7 +60,7 @@ for entry in read_index(data):
     cloud = ObjectCloud(arrays[key[0]].astype(float), arrays[key[1]].astype(float))
     centre, scale = arrays["object_centre"], float(arrays["object_scale"])
     row = rows.setdefault(gripper.name, {"eg": [], "random": [], "uniform": [], "eg_ms": [], "eg_cpu_ms": [],
-                                         "random_ms": [], "digest": hashlib.sha256()})
+                                         "random_ms": [], "beam": [], "digest": hashlib.sha256()})
     eg.propose(cloud, gripper, np.random.default_rng(0))  # the gripper feature, once
     for _ in range(args["repeats"]):
         start, cpu = time.perf_counter(), time.process_time()
@@ -69,6 +71,12 @@ for entry in read_index(data):
     digest.update(np.asarray(sets.point_scores.scores, float).tobytes() if sets.point_scores else b"")
     for s in sets:
         digest.update(s.points.tobytes() + s.normals.tobytes() + np.float64(s.score).tobytes())
+    # which returned sets are the network's own (its last stage's beam) rather than random candidates it let pass
+    completed = eg.input_cloud(cloud)
+    beam = finite_beam(eg.scores(completed, gripper))[0]
+    members = lambda points: tuple(sorted(map(tuple, np.round(points, 9))))
+    own = {members(completed.points[b]) for b in beam}
+    row["beam"].append(sum(members(s.points) in own for s in sets) / max(len(sets), 1))
     start = time.perf_counter()
     baseline = rand.propose(cloud, gripper, np.random.default_rng(0))
     row["random_ms"].append(1e3 * (time.perf_counter() - start))
@@ -122,9 +130,9 @@ def print_table(name: str, result: dict) -> None:
     )
     print(
         "| gripper | views | GQS top-1 efficientgrasp | > 0.75 | random (ranked by GQS) | > 0.75 | uniform tuple "
-        "| > 0.75 | efficientgrasp ms mean | median | CPU ms mean | random ms | digest |"
+        "| > 0.75 | efficientgrasp ms mean | median | CPU ms mean | random ms | sets from the network's beam | digest |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for gripper, r in sorted(result["rows"].items()):
         cells = []
         for k in ("eg", "random", "uniform"):
@@ -134,7 +142,7 @@ def print_table(name: str, result: dict) -> None:
             f"| {gripper} | {len(r['eg'])} | "
             + " | ".join(cells)
             + f" | {np.mean(r['eg_ms']):.0f} | {np.median(r['eg_ms']):.0f} | {np.mean(r['eg_cpu_ms']):.0f}"
-            + f" | {np.median(r['random_ms']):.0f} | {r['digest']} |"
+            + f" | {np.median(r['random_ms']):.0f} | {100 * np.mean(r['beam']):.1f} % | {r['digest']} |"
         )
 
 
