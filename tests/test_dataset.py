@@ -277,11 +277,22 @@ def test_validate_with_the_learned_ik_alone_keeps_its_own_run_and_refuses_an_unk
     ), bad.stderr
 
 
-def test_small_medium_and_paper_specs_validate(registry, shared_assets, monkeypatch):
+def test_every_shipped_spec_validates(registry, shared_assets, monkeypatch):
     monkeypatch.chdir(REPO)
-    for name in ("small", "medium", "paper"):
-        views, _ = expand_views(load_spec(REPO / "data" / "specs" / f"{name}.yaml"), registry)
-        assert {v.split for v in views} == {"train", "test"}
+    specs = sorted((REPO / "data" / "specs").glob("*.yaml"))
+    assert {"small", "small-dense", "medium", "paper"} <= {p.stem for p in specs}
+    for path in specs:
+        views, _ = expand_views(load_spec(path), registry)
+        assert "test" in {v.split for v in views}, path.name  # table2-quick has the test split alone
+
+
+def test_the_dense_spec_labels_the_small_specs_views(registry, shared_assets, monkeypatch):
+    """small-dense differs from small in its labels only: for its grippers, the same views with the same seeds."""
+    monkeypatch.chdir(REPO)
+    small, _ = expand_views(load_spec(REPO / "data" / "specs" / "small.yaml"), registry)
+    dense, _ = expand_views(load_spec(REPO / "data" / "specs" / "small-dense.yaml"), registry)
+    grippers = {v.gripper for v in dense}
+    assert {(v.key, v.seed) for v in dense} == {(v.key, v.seed) for v in small if v.gripper in grippers}
 
 
 def test_generate_from_the_command_line_without_a_spec(tmp_path):
