@@ -84,3 +84,23 @@ def test_normals_on_a_known_mesh_point_outward_to_the_viewer(rng):
     angles = np.degrees(np.arccos(np.clip(np.sum(normals * truth, axis=1), -1, 1)))
     assert np.median(angles) < 3.0
     assert np.percentile(angles, 95) < 10.0
+
+
+def test_the_compiled_sampling_chooses_as_the_numpy_loop(rng):
+    """With numba (the ``fast`` extra, which the install includes) farthest point sampling runs compiled and makes
+    the numpy loop's choices to the index, in float64 and float32, on surface clouds, repeated points and ties."""
+    import pytest
+
+    pytest.importorskip("numba", reason="numba (egbench[fast]) is not installed")
+    from egbench.grasp.pointcloud import _compiled_kernel, farthest_points_from, farthest_points_numpy
+
+    assert _compiled_kernel() is not None
+    v, f = _sphere()
+    surface = sample_surface(v, f, 3000, rng)[0]
+    clouds = [surface, np.tile(surface[:700], (2, 1)), np.round(rng.normal(size=(1500, 3)) * 20) / 100]
+    clouds += [rng.normal(size=(int(rng.integers(20, 3000)), 3)) * 0.05 for _ in range(20)]
+    for points in clouds:
+        for dtype in (np.float64, np.float32):
+            p = points.astype(dtype)
+            m, start = int(rng.integers(1, len(p) + 1)), int(rng.integers(len(p)))
+            np.testing.assert_array_equal(farthest_points_from(p, m, start), farthest_points_numpy(p, m, start))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 
 import numpy as np
@@ -23,7 +24,32 @@ def farthest_point_sampling(points: np.ndarray, m: int, rng: np.random.Generator
 def farthest_points_from(points: np.ndarray, m: int, start: int) -> np.ndarray:
     """``m`` (≤ len(points)) indices of greedy farthest point sampling from ``start``, computed in the points' own
     precision: each squared distance summed as (dx² + dy²) + dz², in that order, and the first of equal distances
-    taken, so the choice is the same on every platform's numpy (and as a batched torch loop doing the same)."""
+    taken, so the choice is the same on every platform's numpy (and as a batched torch loop doing the same). With
+    numba installed (the ``fast`` extra) and every coordinate finite, the same loop runs compiled
+    (``egbench.grasp.fps_kernel``): the same choices, without the interpreter's cost per step."""
+    points = np.asarray(points)
+    compiled = points.dtype in (np.float32, np.float64) and _compiled_kernel() is not None
+    if m > 0 and compiled and np.isfinite(points).all():
+        xyz = np.ascontiguousarray(points.T)
+        axis = int(np.argmax(xyz.max(axis=1) - xyz.min(axis=1)))
+        return _compiled_kernel()(xyz, m, int(start), axis).astype(int)
+    return farthest_points_numpy(points, m, start)
+
+
+@functools.cache
+def _compiled_kernel():
+    """numba's farthest point sampling, or None without numba (imported once, on first use: numba's import and a
+    cached kernel's load take ~0.5 s, which a process pays once)."""
+    try:
+        from egbench.grasp.fps_kernel import farthest_points_sorted
+    except ImportError:
+        return None
+    return farthest_points_sorted
+
+
+def farthest_points_numpy(points: np.ndarray, m: int, start: int) -> np.ndarray:
+    """``farthest_points_from`` in numpy alone: the reference the compiled kernel is held to, and the path without
+    numba or with non-finite coordinates."""
     n = len(points)
     # Coordinates as three contiguous rows, and every step's passes into preallocated buffers.
     xyz = np.ascontiguousarray(np.asarray(points).T)
