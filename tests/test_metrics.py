@@ -58,6 +58,17 @@ def _ranked_by_scoring_all(points, normals, centre, scale, k):
     return best, scores[best]
 
 
+def _random_sets(rng, count: int, n_fingers: int, duplicated: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Random contact sets (points, normals), each (count, n_fingers, 3); ``duplicated``: the second half repeats the
+    first (ties in score)."""
+    points = rng.normal(size=(count, n_fingers, 3)) * 0.04
+    normals = rng.normal(size=(count, n_fingers, 3))
+    if duplicated:
+        points[count // 2 :] = points[: count - count // 2]
+        normals[count // 2 :] = normals[: count - count // 2]
+    return points, normals
+
+
 @pytest.mark.parametrize("n_fingers", [2, 3, 4])
 def test_top_gqs_ranks_as_scoring_every_set_bit_for_bit(rng, n_fingers):
     """The early rejection by the net-wrench bound changes neither the chosen sets, nor their order, nor a bit of
@@ -66,11 +77,7 @@ def test_top_gqs_ranks_as_scoring_every_set_bit_for_bit(rng, n_fingers):
     centre, scale = np.array([0.0, 0.01, 0.0]), 0.06
     for case in range(12):
         count = int(rng.integers(300, 6000))
-        points = rng.normal(size=(count, n_fingers, 3)) * 0.04
-        normals = rng.normal(size=(count, n_fingers, 3))
-        if case % 3 == 0:
-            points[count // 2 :] = points[: count - count // 2]
-            normals[count // 2 :] = normals[: count - count // 2]
+        points, normals = _random_sets(rng, count, n_fingers, duplicated=case % 3 == 0)
         if case % 4 == 1:
             points[: count // 3, 1], normals[: count // 3, 1] = -points[: count // 3, 0], -normals[: count // 3, 0]
         if case == 5:
@@ -91,11 +98,7 @@ def test_top_gqs_with_accept_ranks_as_filtering_first_and_asks_only_about_scored
     centre, scale = np.array([0.0, 0.01, 0.0]), 0.06
     for case in range(6):
         count = int(rng.integers(2000, 9000))
-        points = rng.normal(size=(count, n_fingers, 3)) * 0.04
-        normals = rng.normal(size=(count, n_fingers, 3))
-        if case % 2 == 0:
-            points[count // 2 :] = points[: count - count // 2]
-            normals[count // 2 :] = normals[: count - count // 2]
+        points, normals = _random_sets(rng, count, n_fingers, duplicated=case % 2 == 0)
         refused = rng.random(count) < (0.3, 0.9, 0.99)[case % 3]
         asked: list[np.ndarray] = []
 
