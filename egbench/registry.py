@@ -39,6 +39,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     "sapien": ("sapien",),
     "learning": ("torch", "torchrl", "tensordict", "gymnasium"),
     "ray": ("ray",),
+    "fast": ("numba",),  # no plugin needs it: farthest point sampling runs compiled where it is installed
 }
 _EXTRA_OF_MODULE = {module: extra for extra, modules in EXTRA_MODULES.items() for module in modules}
 
