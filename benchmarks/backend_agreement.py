@@ -10,9 +10,10 @@ quickstart trial it
 2. plans once, in MuJoCo (observe → propose → IK, the protocol's own functions);
 3. executes that one plan in every backend, moved with the object into each backend's settled frame, and judges it.
 
-Run: python benchmarks/backend_agreement.py [--trials N] [--gripper NAME] [--protocol PRESET]
-Prints the rest-pose differences, the success of the shared plans per backend, the share of plans on which two
-backends agree, and the failure reasons.
+Run: python benchmarks/backend_agreement.py [--trials N] [--gripper NAME] [--protocol PRESET] [--suite SUITE]
+(``--suite``: another suite's trials instead of the quickstart's, e.g. one on the YCB objects; it must list MuJoCo,
+which plans, and the backends to compare.) Prints the rest-pose differences, the success of the shared plans per
+backend, the share of plans on which two backends agree, and the failure reasons.
 """
 
 from __future__ import annotations
@@ -70,14 +71,17 @@ def moved(plan, T_b_from_a):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=20, help="quickstart trials per gripper")
-    parser.add_argument("--gripper", action="append", help="quickstart gripper (repeatable; default: all)")
+    parser.add_argument("--trials", type=int, default=20, help="the suite's trials per gripper")
+    parser.add_argument("--gripper", action="append", help="the suite's gripper (repeatable; default: all)")
     parser.add_argument("--match", default="", help="only trials whose id contains this")
     parser.add_argument("--protocol", help="run the trials under this preset instead of the quickstart's")
+    parser.add_argument("--suite", type=Path, default=REPO / "suites" / "quickstart.yaml", help="whose trials to run")
     args = parser.parse_args()
 
     registry = Registry.default()
-    specs = expand(load_suite(REPO / "suites" / "quickstart.yaml"), registry)
+    specs = expand(load_suite(args.suite), registry)
+    if "mujoco" not in {s.simulator for s in specs}:
+        sys.exit(f"{args.suite}: lists no mujoco trials (MuJoCo plans every trial here)")
     simulators = sorted({s.simulator for s in specs}, key=lambda name: (name != "mujoco", name))
     grippers = args.gripper or sorted({s.gripper for s in specs})
     same_trial = {(*trial_key(s), s.simulator): s for s in specs}

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 from conftest import REPO
 
 pytestmark = pytest.mark.slow
@@ -33,6 +34,34 @@ def test_trial_overhead():
 def test_backend_agreement():
     out = run_benchmark("backend_agreement.py", "--trials", 1, "--gripper", "parallel_jaw")
     assert "rest pose after settling" in out
+
+
+def test_backend_agreement_on_another_suite(tmp_path):
+    """``--suite``: that suite's trials and backends (here MuJoCo and PyBullet only); without MuJoCo, one line."""
+    suite = {
+        "name": "agreement",
+        "seed": 0,
+        "simulators": ["mujoco", "pybullet"],
+        "grippers": ["parallel_jaw"],
+        "generators": ["random"],
+        "ik_solvers": ["analytic"],
+        "object_sets": [{"name": "primitives", "count": 1}],
+        "trials_per_object": 1,
+    }
+    path = tmp_path / "agreement.yaml"
+    path.write_text(yaml.safe_dump(suite))
+    out = run_benchmark("backend_agreement.py", "--trials", 1, "--suite", path)
+    assert "same outcome mujoco / pybullet" in out and "sapien" not in out
+    path.write_text(yaml.safe_dump({**suite, "simulators": ["pybullet"]}))
+    refused = subprocess.run(
+        [sys.executable, str(REPO / "benchmarks" / "backend_agreement.py"), "--suite", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert refused.returncode == 1 and refused.stderr.strip().endswith(
+        "lists no mujoco trials (MuJoCo plans every trial here)"
+    )
 
 
 def test_data_generation():
