@@ -27,7 +27,8 @@ def farthest_point_sampling(xyz: torch.Tensor, count: int) -> torch.Tensor:
     count = min(count, M)
     farthest = ((xyz - xyz.mean(dim=1, keepdim=True)) ** 2).sum(-1).argmax(dim=1)
     if xyz.device.type == "cpu":
-        # one cloud at a time in numpy: the same arithmetic, a fraction of torch's overhead per step
+        # one cloud at a time by egbench's sampling (compiled where numba is installed): the same arithmetic, a
+        # fraction of torch's overhead per step
         from egbench.grasp.pointcloud import farthest_points_from
 
         points = xyz.detach().numpy()
