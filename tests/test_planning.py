@@ -62,7 +62,7 @@ def test_batched_plans_reach_what_one_by_one_plans_reach(name):
         normals = np.stack([np.cos(lat) * np.cos(yaw), np.cos(lat) * np.sin(yaw), np.full(n, np.sin(lat))], axis=1)
         sets.append(ContactSet(apply(T, 0.035 * normals), normals, 1.0))
     one_by_one = list(AnalyticIKSolver().solve_many(gripper, sets, cloud))
-    batched = AnalyticIKSolver(AnalyticConfig(batched=True)).solve_many(gripper, sets, cloud)
+    batched = list(AnalyticIKSolver(AnalyticConfig(batched=True)).solve_many(gripper, sets, cloud))
     assert [p.reachable for p in batched] == [p.reachable for p in one_by_one]
     assert any(p.reachable for p in batched)
     for a, b in zip(one_by_one, batched, strict=True):
@@ -260,3 +260,63 @@ def test_the_direct_trf_call_gives_least_squares_result_bit_for_bit_on_the_ik_pr
         assert np.array_equal(_least_squares_direct(trf, fun, jac, x0, lo, hi, 60), public)
         at_bound += np.any(np.isclose(public, lo) | np.isclose(public, hi))
     assert at_bound > 0
+
+
+def _random_sets(gripper, cloud, n: int = 16):
+    from egbench_random.generator import RandomContactGenerator
+
+    return list(RandomContactGenerator().propose(cloud, gripper, np.random.default_rng(1)))[:n]
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "robotiq_3f", "four_finger"])
+def test_batched_planning_a_chunk_at_a_time_plans_what_one_batch_plans_bit_for_bit(name, monkeypatch):
+    """``plan_many`` plans ``LAZY_CHUNKS`` sets per batched refinement: an open-chain hand's rows are refined as
+    they would be in one batch of every set, so the plans are the same to the bit, and a caller that stops early
+    refines no later chunk."""
+    import egbench.grasp.planning as planning
+    from egbench_analytic.solver import AnalyticConfig, AnalyticIKSolver
+
+    gripper = _gripper(name)
+    cloud, _ = _sphere_cloud(0.035)
+    sets = _random_sets(gripper, cloud)
+    ik = AnalyticIKSolver(AnalyticConfig(batched=True))
+    monkeypatch.setattr(planning, "LAZY_CHUNKS", (len(sets),))
+    whole = list(ik.solve_many(gripper, sets, cloud))
+    monkeypatch.setattr(planning, "LAZY_CHUNKS", (3, 5))  # 3, 5, then the other 8 in one batch
+    refined = []
+    real = ik._refine_many
+    monkeypatch.setattr(ik, "_refine_many", lambda *a: refined.append(len(a[1])) or real(*a))
+    chunked = ik.solve_many(gripper, sets, cloud)
+    first = next(chunked)
+    assert len(refined) == 1  # the first chunk only, so far
+    plans = [first, *chunked]
+    assert len(refined) == 3
+    assert any(p.reachable for p in whole)
+    for a, b in zip(whole, plans, strict=True):
+        assert a.reachable == b.reachable
+        np.testing.assert_array_equal(a.T_palm_world, b.T_palm_world)
+        np.testing.assert_array_equal(a.actuators, b.actuators)
+        np.testing.assert_array_equal(a.residual_per_finger, b.residual_per_finger)
+
+
+@pytest.mark.parametrize("name", ["barrett_bh8_280", "parallel_jaw", "robotiq_3f", "kinova_kg3", "four_finger", "ruth"])
+def test_the_kept_hand_geometry_of_workspace_rows_is_what_computing_it_afresh_gives(name):
+    """What the clearance rules need of a workspace row (collision points as planned and opened, the fingertips'
+    back-off) is computed once per row and kept; asked for in any batch, in any order, with repeats, it is the
+    batch's own computation to the bit. A closed-loop hand (ruth) keeps nothing."""
+    from egbench.grasp.reach import _hand_palm, workspace_hand_palm
+    from egbench.hands.workspace import workspace_index
+
+    gripper = _gripper(name)
+    index = workspace_index(gripper)
+    rng = np.random.default_rng(0)
+    if gripper.spec.closed_loops:
+        assert workspace_hand_palm(gripper, index, np.arange(4)) is None
+        return
+    for size in (1, 7, 144, 40):
+        rows = rng.integers(0, len(index.actuators), size)
+        rows[-1] = rows[0]  # a repeat
+        kept = workspace_hand_palm(gripper, index, rows)
+        afresh = _hand_palm(gripper, index.actuators[rows])
+        for k, f in zip(kept, afresh, strict=True):
+            np.testing.assert_array_equal(k, f)

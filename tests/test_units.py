@@ -5,6 +5,7 @@ summary. Each case is worked out by hand from the function's rule and the grippe
 from __future__ import annotations
 
 import json
+import time
 
 import numpy as np
 import pytest
@@ -173,6 +174,53 @@ def test_plan_grasp_best_gqs_scores_the_first_top_k_reachable(jaw):
     ik = _ScriptedIK(plans)
     contact_set, _, arm_ok = plan_grasp(_sets(5), jaw, ik, CLOUD, settings, score=lambda c: scores[int(c.score)])
     assert contact_set.score == 2.0 and arm_ok and ik.calls == 4  # ties: the first in generator order
+
+
+class _LazyScriptedIK(_ScriptedIK):
+    """The scripted answers through ``solve_many``, yielded one by one (as the analytic IK's lazy planning), each
+    after ``pause_s``; ``extra`` more or fewer plans than sets."""
+
+    def __init__(self, plans: list[GraspPlan], pause_s: float = 0.0, extra: int = 0):
+        super().__init__(plans)
+        self.pause_s, self.extra = pause_s, extra
+
+    def solve_many(self, gripper, sets: list[ContactSet], cloud: ObjectCloud):
+        for contacts in sets[: len(sets) + min(self.extra, 0)]:
+            time.sleep(self.pause_s)
+            yield self.solve(gripper, contacts, cloud)
+        for _ in range(max(self.extra, 0)):
+            yield self.plans[0]
+
+
+def test_plan_grasp_asks_a_lazy_solve_many_for_no_set_past_the_ones_it_chooses_among(jaw):
+    from egbench.trial.plan import plan_grasp
+
+    plans = [_plan(reachable=False), _plan(), _plan(), _plan(reachable=False), _plan()]
+    ik = _LazyScriptedIK(plans)
+    contact_set, _, arm_ok = plan_grasp(_sets(5), jaw, ik, CLOUD, ProtocolSettings())
+    assert (contact_set.score, arm_ok, ik.calls) == (1.0, True, 2)
+    settings = resolve_protocol("efficientgrasp-v2").model_copy(update={"executed_top_k": 3})
+    ik = _LazyScriptedIK(plans)
+    *_, arm_ok = plan_grasp(_sets(5), jaw, ik, CLOUD, settings, score=lambda c: 1.0)
+    assert arm_ok and ik.calls == 5  # the third reachable set is the last
+
+
+def test_a_lazy_solve_many_has_one_budget_for_all_its_answers_and_must_answer_every_set(jaw):
+    from egbench.trial.budget import CallTimeout
+    from egbench.trial.checks import InvalidPluginOutput
+    from egbench.trial.plan import plan_grasp
+
+    unreached = [_plan(reachable=False)] * 4
+    settings = ProtocolSettings(solve_timeout_s=0.5)
+    # 0.15 s an answer: each within the budget, two together too, four together not
+    with pytest.raises(CallTimeout):
+        plan_grasp(_sets(4), jaw, _LazyScriptedIK(unreached, pause_s=0.15), CLOUD, settings)
+    *_, arm_ok = plan_grasp(_sets(2), jaw, _LazyScriptedIK(unreached, pause_s=0.15), CLOUD, settings)
+    assert not arm_ok
+    with pytest.raises(InvalidPluginOutput, match="returned 3 plans for 4 contact sets"):
+        plan_grasp(_sets(4), jaw, _LazyScriptedIK(unreached, extra=-1), CLOUD, ProtocolSettings())
+    with pytest.raises(InvalidPluginOutput, match="more plans than the 4 contact sets"):
+        plan_grasp(_sets(4), jaw, _LazyScriptedIK(unreached, extra=1), CLOUD, ProtocolSettings())
 
 
 @pytest.fixture(scope="module")

@@ -23,7 +23,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import ClassVar, Literal
 
 import numpy as np
@@ -38,6 +38,7 @@ from egbench.grasp.reach import (
     hand_clearance_penalties,
     hand_clearance_penalty,
     pads_face,
+    workspace_hand_palm,
 )
 from egbench.hands.gripper import Gripper
 from egbench.hands.spec import PalmPoint
@@ -50,6 +51,10 @@ Actuate = Callable[[np.ndarray, np.ndarray, np.ndarray, int, np.ndarray], tuple[
 # actuate_many: the same for K candidates at once, each argument stacked: (K, N, 3), (K, N, 3), (K, 3), (K,),
 #   (K, 4, 4) -> ((K, 4, 4), (K, A))
 ActuateMany = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+# How many sets ``plan_many`` plans per batch, first to last (then the rest at once). A batched refinement's
+# iterations cost nearly as much for few sets as for many, so the first chunk holds what a trial usually needs
+# (``executed_top_k`` reachable sets); 8 planned fastest of 4, 6, 8, 16 and (4, 4) on throughput.py's suite.
+LAZY_CHUNKS: tuple[int, ...] = (8,)
 
 
 class PlanSettings(Versioned):
@@ -295,9 +300,23 @@ class WristPlanner:
 
     def plan_many(
         self, gripper: Gripper, sets: list[ContactSet], cloud: ObjectCloud, actuate_many: ActuateMany
+    ) -> Iterator[GraspPlan]:
+        """``plan`` for several contact sets, in order, lazily: the sets are planned a chunk at a time
+        (``LAZY_CHUNKS``), the ``refine`` best aligned candidates of every set of a chunk turned into wrist poses and
+        actuators by one ``actuate_many`` call, each set's best judged by the same rule. A caller that stops at the
+        first reachable plans pays for no later chunk. An open-chain hand's rows are refined independently of the
+        rows sharing their batch, so chunking changes no plan; a closed-loop hand's loop closure converges per
+        batch, so there every set is planned in one batch, as before."""
+        start = 0
+        chunks = iter(LAZY_CHUNKS) if not gripper.spec.closed_loops else iter(())
+        while start < len(sets):
+            stop = min(len(sets), start + next(chunks, len(sets)))
+            yield from self._plan_batch(gripper, sets[start:stop], cloud, actuate_many)
+            start = stop
+
+    def _plan_batch(
+        self, gripper: Gripper, sets: list[ContactSet], cloud: ObjectCloud, actuate_many: ActuateMany
     ) -> list[GraspPlan]:
-        """``plan`` for several contact sets, the ``refine`` best aligned candidates of every set turned into wrist
-        poses and actuators by one ``actuate_many`` call; each set's best judged by the same rule."""
         start = time.perf_counter()
         cfg = self.config
         jobs = []  # (set index, order, row, T0, n_world)
@@ -374,6 +393,7 @@ class WristPlanner:
                 cfg.palm_clearance,
                 cfg.table_clearance,
                 cfg.approach_clearance,
+                hand_palm=workspace_hand_palm(gripper, index, rows[batch]),
             )
             if np.any(penalty == 0):
                 chosen = int(batch[np.flatnonzero(penalty == 0)[0]])
@@ -440,7 +460,8 @@ class WristPlanner:
         )
         fits = [float(c.fit + cfg.normal_weight * c.misfit) for c in candidates]
         T = np.stack([c.T_palm_world for c in candidates])
-        actuators = index.actuators[np.array([c.row for c in candidates])]
+        workspace_rows = np.array([c.row for c in candidates])
+        actuators = index.actuators[workspace_rows]
 
         def penalties(rows: np.ndarray) -> np.ndarray:
             # the clearance of many candidates in one batched pass (the same rule as ``penalty``, per candidate)
@@ -452,6 +473,7 @@ class WristPlanner:
                 cfg.palm_clearance,
                 cfg.table_clearance,
                 cfg.approach_clearance,
+                hand_palm=workspace_hand_palm(gripper, index, workspace_rows[rows]),
             )
 
         # A closed-loop hand's joint values are solved for the whole batch together (one convergence test for all

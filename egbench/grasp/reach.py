@@ -154,12 +154,58 @@ def hand_clearance_penalty(
 
 
 def hand_clearance_penalties(
-    gripper: Gripper, T_palm_world: np.ndarray, object_points: np.ndarray, actuators: np.ndarray, *clearances: float
+    gripper: Gripper,
+    T_palm_world: np.ndarray,
+    object_points: np.ndarray,
+    actuators: np.ndarray,
+    *clearances: float,
+    hand_palm: HandPalm | None = None,
 ) -> np.ndarray:
     """``hand_clearance_penalty`` of K plans at once: palm poses (K, 4, 4), actuators (K, A) → (K,); the number of
     ``hand_clearance_violations`` (same arguments) each plan has."""
-    violations = hand_clearance_violations(gripper, T_palm_world, object_points, actuators, *clearances)
+    violations = hand_clearance_violations(
+        gripper, T_palm_world, object_points, actuators, *clearances, hand_palm=hand_palm
+    )
     return np.sum(list(violations.values()), axis=0, dtype=float)
+
+
+# What the clearance rules need of the hand in its palm frame, per plan: the collision points as planned and as
+# opened for the approach (K, 2C, 3), and how far each fingertip, opened, stands back from where it is planned along
+# its pad normal (K, N). They depend on the actuators alone.
+HandPalm = tuple[np.ndarray, np.ndarray]
+
+
+def _hand_palm(gripper: Gripper, actuators: np.ndarray, backed_off: bool = True) -> HandPalm:
+    """``HandPalm`` for actuator values (K, A); without ``backed_off`` its second part is not computed (zeros)."""
+    K = len(actuators)
+    opened = gripper.pregrasp_actuators(actuators)
+    corners = gripper.collision_points_palm(np.concatenate([actuators, opened]))
+    corners = corners.reshape(2, K, -1, 3).transpose(1, 0, 2, 3).reshape(K, -1, 3)
+    if not backed_off:
+        return corners, np.zeros((K, gripper.n_fingers))
+    tips, pads = gripper.fingertip_frames_palm(actuators)
+    return corners, -np.sum((gripper.fingertips_palm(opened) - tips) * pads, axis=-1)
+
+
+def workspace_hand_palm(gripper: Gripper, index: WorkspaceIndex, rows: np.ndarray) -> HandPalm | None:
+    """``hand_palm`` of workspace rows (K,), each row's computed once per process and kept on the index: the
+    aligned candidates of every contact set are workspace rows, and the same rows recur. An open-chain hand's
+    kinematics give a row the same values whatever batch it is computed in, so what is kept is what computing the
+    K rows afresh would give, bit for bit; a closed-loop hand's loop closure converges per batch, so there None
+    (compute them with the batch)."""
+    if gripper.spec.closed_loops:
+        return None
+    memo = index.hand_palm_rows
+    missing = np.unique(rows[~memo.known[rows]]) if memo.known is not None else np.unique(rows)
+    if len(missing):
+        corners, backed_off = _hand_palm(gripper, index.actuators[missing])
+        if memo.known is None:
+            L = len(index.actuators)
+            memo.known = np.zeros(L, bool)
+            memo.corners = np.empty((L, *corners.shape[1:]))
+            memo.backed_off = np.empty((L, *backed_off.shape[1:]))
+        memo.corners[missing], memo.backed_off[missing], memo.known[missing] = corners, backed_off, True
+    return memo.corners[rows], memo.backed_off[rows]
 
 
 CLEARANCE_RULES = ("palm_in_object", "table", "from_below", "approach_clearance")
@@ -173,22 +219,21 @@ def hand_clearance_violations(
     palm_clearance: float,
     table_clearance: float,
     approach_clearance: float = 0.0,
+    hand_palm: HandPalm | None = None,
 ) -> dict[str, np.ndarray]:
     """Each rule of ``hand_clearance_penalties`` apart, ``CLEARANCE_RULES`` → (K,) bool, so that a diagnosis can
-    say which rule refuses a plan (``approach_clearance`` all False when it is 0: not checked)."""
+    say which rule refuses a plan (``approach_clearance`` all False when it is 0: not checked). ``hand_palm``: the
+    hand's ``HandPalm`` for ``actuators`` where the caller has it (else computed here)."""
     R, t = T_palm_world[:, :3, :3], T_palm_world[:, :3, 3]
     approach = R @ gripper.approach_palm  # (K, 3)
     depth = np.einsum("pj,kj->kp", object_points, approach) - np.sum(t * approach, axis=1)[:, None]
     in_object = np.any(depth < palm_clearance, axis=1) if len(object_points) else np.zeros(len(R), bool)
-    K = len(R)
-    opened = gripper.pregrasp_actuators(actuators)
-    corners = gripper.collision_points_palm(np.concatenate([actuators, opened]))
-    corners = corners.reshape(2, K, -1, 3).transpose(1, 0, 2, 3).reshape(K, -1, 3)
+    if hand_palm is None:
+        hand_palm = _hand_palm(gripper, actuators, backed_off=approach_clearance > 0)
+    corners, backed_off = hand_palm
     lowest = np.einsum("kcj,kj->kc", corners, R[:, 2]).min(axis=1) + t[:, 2]
-    backed = np.zeros(K, bool)
+    backed = np.zeros(len(R), bool)
     if approach_clearance > 0:
-        tips, pads = gripper.fingertip_frames_palm(actuators)
-        backed_off = -np.sum((gripper.fingertips_palm(opened) - tips) * pads, axis=-1)  # (K, N), palm frame
         backed = backed_off.min(axis=1) < approach_clearance
     return {
         "palm_in_object": in_object,

@@ -18,6 +18,15 @@ import numpy as np
 from egbench.hands.gripper import Gripper
 
 
+@dataclasses.dataclass
+class RowMemo:
+    """Arrays of per-row values, filled lazily: ``known`` (L,) says which rows hold theirs (None: none yet)."""
+
+    known: np.ndarray | None = None
+    corners: np.ndarray | None = None
+    backed_off: np.ndarray | None = None
+
+
 @dataclasses.dataclass(frozen=True)
 class WorkspaceIndex:
     tips_palm: np.ndarray  # (L, N, 3)
@@ -54,6 +63,12 @@ class WorkspaceIndex:
             d, _ = self.tree.query(signature[:, permuted], k=1, distance_upper_bound=bound)
             best = np.minimum(best, d)
         return best
+
+    @cached_property
+    def hand_palm_rows(self) -> RowMemo:
+        """Per row, the hand's palm-frame geometry the clearance rules need, filled as rows are asked for
+        (``egbench.grasp.reach.workspace_hand_palm``)."""
+        return RowMemo()
 
     @cached_property
     def row_signatures(self) -> np.ndarray:

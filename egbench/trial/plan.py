@@ -3,7 +3,8 @@ wrist's path."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
@@ -62,21 +63,7 @@ def plan_grasp(
     wanted = settings.executed_top_k if settings.executed_set == "best_gqs" and score is not None else 1
     tried, reached = [], []
     attempts = sets[: settings.ik_attempts]
-    # A solver may plan the attempts together (``solve_many``, e.g. the analytic IK's ``batched``): one call, one
-    # budget; else one call per set, each with its budget.
-    solve_many = getattr(ik, "solve_many", None)
-    answers: list | None = None
-    if solve_many is not None:
-        with call_budget(settings.solve_timeout_s):
-            answers = list(solve_many(gripper, attempts, cloud))
-        if len(answers) != len(attempts):
-            raise InvalidPluginOutput(f"solve_many returned {len(answers)} plans for {len(attempts)} contact sets")
-    for i, contact_set in enumerate(attempts):
-        if answers is None:
-            with call_budget(settings.solve_timeout_s):
-                answer = ik.solve(gripper, contact_set, cloud)
-        else:
-            answer = answers[i]
+    for contact_set, answer in zip(attempts, _answers(ik, gripper, attempts, cloud, settings), strict=True):
         plan = check_plan(answer, gripper)
         if plan.reachable:
             if arm_reaches(arm, gripper, plan, settings):
@@ -95,3 +82,48 @@ def plan_grasp(
         return *reached[best], True
     _, contact_set, plan = min(tried, key=lambda t: t[0])
     return contact_set, plan, False
+
+
+def _answers(
+    ik: IKSolver, gripper: Gripper, attempts: list[ContactSet], cloud: ObjectCloud, settings: ProtocolSettings
+) -> Iterator[object]:
+    """The solver's answers for ``attempts``, in order, each computed only when the caller asks for it: a plan
+    chooses among the first reachable sets, so the sets after them need no solve.
+
+    A solver may plan the attempts together (``solve_many``, e.g. the analytic IK's ``batched``): one call, one
+    budget, however lazily it yields (the time spent in it is summed across its answers); else one call per set,
+    each with its budget. ``InvalidPluginOutput`` when ``solve_many`` yields another number of plans than sets."""
+    solve_many = getattr(ik, "solve_many", None)
+    if solve_many is None:
+        for contact_set in attempts:
+            with call_budget(settings.solve_timeout_s):
+                answer = ik.solve(gripper, contact_set, cloud)
+            yield answer
+        return
+    budget = settings.solve_timeout_s
+    spent = 0.0
+
+    def next_answer(answers: Iterator[object] | None) -> tuple[Iterator[object], object]:
+        nonlocal spent
+        start = time.monotonic()
+        with call_budget(None if budget is None else max(budget - spent, 1e-6)):
+            try:
+                if answers is None:
+                    answers = iter(solve_many(gripper, attempts, cloud))
+                return answers, next(answers, _END)
+            finally:
+                spent += time.monotonic() - start
+
+    answers, answer = next_answer(None)
+    for n in range(len(attempts)):
+        if answer is _END:
+            raise InvalidPluginOutput(f"solve_many returned {n} plans for {len(attempts)} contact sets")
+        yield answer
+        if n + 1 < len(attempts):
+            answers, answer = next_answer(answers)
+    _, extra = next_answer(answers)
+    if extra is not _END:
+        raise InvalidPluginOutput(f"solve_many returned more plans than the {len(attempts)} contact sets")
+
+
+_END = object()

@@ -37,8 +37,9 @@ class AnalyticIKSolver:
         return self.planner.plan(gripper, contacts, cloud, refine)
 
     def solve_many(self, gripper: Gripper, sets: list[ContactSet], cloud: ObjectCloud) -> Iterable[GraspPlan]:
-        """Plans for contact sets, in order. With ``batched`` all at once (one batched refinement); else one by one,
-        lazily, so a caller that stops at the first reachable plan pays for no more."""
+        """Plans for contact sets, in order, lazily, so a caller that stops at the first reachable plans pays for no
+        more: with ``batched`` a chunk of sets at a time (one batched refinement each, ``WristPlanner.plan_many``),
+        else one by one."""
         if not self.config.batched:
             return (self.solve(gripper, contacts, cloud) for contacts in sets)
         actuators = workspace_index(gripper, self.config.workspace_rows).actuators
