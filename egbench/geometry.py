@@ -44,6 +44,33 @@ def quat_wxyz(R: np.ndarray) -> np.ndarray:
     return np.array([w, x, y, z])
 
 
+def quats_wxyz(R: np.ndarray) -> np.ndarray:
+    """``quat_wxyz`` of each rotation of (K, 3, 3) → (K, 4): one call of scipy's kernels for all K where that gives
+    every row what one call per row gives, bit for bit (checked once, at first use); else row by row. A wrist path
+    is converted once per control tick instead of once per physics step."""
+    R = np.asarray(R, float)
+    kernels = _rotation_kernels() if _batched_quats_exact() else None
+    if kernels is None:
+        return np.array([quat_wxyz(r) for r in R]).reshape(len(R), 4)
+    xyzw = np.asarray(kernels.as_quat(kernels.from_matrix(np.ascontiguousarray(R), False), False))
+    return xyzw[:, [3, 0, 1, 2]]
+
+
+@functools.cache
+def _batched_quats_exact() -> bool:
+    kernels = _rotation_kernels()
+    if kernels is None:
+        return False
+    rng = np.random.default_rng(1)
+    for size in (1, 2, 7, 40):
+        R0, R1 = Rotation.random(2, random_state=rng).as_matrix()
+        path = _slerp_public(R0, R1, np.arange(1, size + 1) / size)
+        batched = np.asarray(kernels.as_quat(kernels.from_matrix(np.ascontiguousarray(path), False), False))
+        if not all(np.array_equal(batched[k][[3, 0, 1, 2]], quat_wxyz(path[k])) for k in range(size)):
+            return False
+    return True
+
+
 def matrix_from_wxyz(q) -> np.ndarray:
     w, x, y, z = q
     return Rotation.from_quat([x, y, z, w]).as_matrix()

@@ -48,3 +48,18 @@ def test_rotvec_matrices_are_scipy_from_rotvec_bit_for_bit(rng):
     for scale in (0.0, 1e-9, 1e-3, 1.0, 3.0, 20.0):
         X = rng.normal(size=(13, 9)) * scale  # the IK's parameter rows: a rotation vector first (a strided view)
         np.testing.assert_array_equal(rotvec_matrices(X[:, :3]), Rotation.from_rotvec(X[:, :3]).as_matrix())
+
+
+def test_quaternions_of_a_batch_are_each_rotations_own_bit_for_bit(rng):
+    """``quats_wxyz`` converts a wrist path in one call: each row is what ``quat_wxyz`` gives it alone, in batches
+    of slerped paths and of the awkward rotations mixed with ordinary ones (an off-orthogonal one among them)."""
+    from egbench.geometry import quats_wxyz
+
+    batches = [interpolate_poses(T0, T1, np.arange(1, 15) / 14)[:, :3, :3] for T0, T1 in _pairs(rng)]
+    batches.append(np.stack([T[:3, :3] for pair in _pairs(rng) for T in pair]))
+    batches.append(np.eye(3)[None])
+    for R in batches:
+        got = quats_wxyz(R)
+        assert got.shape == (len(R), 4)
+        for k in range(len(R)):
+            np.testing.assert_array_equal(got[k], quat_wxyz(R[k]))

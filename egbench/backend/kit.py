@@ -192,7 +192,12 @@ class SceneKit(abc.ABC):
             if n:
                 self._engine_step(n)
             return
-        for T_wrist in path:
+        self._engine_follow_wrist(path)
+
+    def _engine_follow_wrist(self, path_world: np.ndarray) -> None:
+        """One physics step per wrist pose of ``path_world`` (K, 4, 4), the wrist moved before each. An engine that
+        converts each pose (to a quaternion, say) overrides it to convert the whole path at once."""
+        for T_wrist in path_world:
             self._engine_move_wrist(T_wrist, teleport=False)
             self._engine_step(1)
 

@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from egbench.backend.kit import SceneKit
 from egbench.backend.physics import TORSIONAL_FRICTION_M
 from egbench.backend.quiet import native_output_silenced
-from egbench.geometry import invert, make_transform
+from egbench.geometry import invert, make_transform, quats_wxyz
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.objects.asset import ObjectAsset
@@ -57,6 +57,22 @@ class PybulletSimulator:
         return PybulletScene(gripper, camera, self.config, arm)
 
 
+def _bullet_client(pybullet):
+    """A ``BulletClient`` (its own physics server) that looks each pybullet function up once: ``BulletClient`` binds
+    the client id anew, through ``inspect``, on every attribute access (~2 µs; a trial makes hundreds of thousands);
+    the functions kept are the same bound calls."""
+    from pybullet_utils.bullet_client import BulletClient
+
+    class Client(BulletClient):
+        def __getattr__(self, name: str) -> Any:
+            attribute = super().__getattr__(name)
+            if name != "disconnect":  # disconnecting also forgets the client id: never kept
+                self.__dict__[name] = attribute
+            return attribute
+
+    return Client(connection_mode=pybullet.DIRECT)
+
+
 class PybulletScene(SceneKit):
     backend = "pybullet"
 
@@ -64,9 +80,8 @@ class PybulletScene(SceneKit):
         super().__init__(gripper, camera, config.timestep, arm)
         with native_output_silenced():
             import pybullet
-            from pybullet_utils.bullet_client import BulletClient
 
-            self.client = c = BulletClient(connection_mode=pybullet.DIRECT)
+            self.client = c = _bullet_client(pybullet)
         self._pb, self.config, self._object = pybullet, config, None
         self._object_force: list[float] | None = None  # an external force on the object, applied every step
         self.world = w = World(pybullet, c, gripper, config, arm)
@@ -148,10 +163,18 @@ class PybulletScene(SceneKit):
         )
 
     def _engine_move_wrist(self, T_wrist_world: np.ndarray, teleport: bool) -> None:
+        self._hold_wrist(T_wrist_world, xyzw(T_wrist_world[:3, :3]))
+
+    def _engine_follow_wrist(self, path_world: np.ndarray) -> None:
+        for T_wrist, (w, x, y, z) in zip(path_world, quats_wxyz(path_world[:, :3, :3]), strict=True):
+            self._hold_wrist(T_wrist, [x, y, z, w])
+            self._engine_step(1)
+
+    def _hold_wrist(self, T_wrist_world: np.ndarray, orientation_xyzw: list[float]) -> None:
         self.client.changeConstraint(
             self.world.wrist,
             jointChildPivot=T_wrist_world[:3, 3].tolist(),
-            jointChildFrameOrientation=xyzw(T_wrist_world[:3, :3]),
+            jointChildFrameOrientation=orientation_xyzw,
             maxForce=self.config.wrist_force,
         )
 

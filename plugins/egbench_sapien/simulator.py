@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.backend.kit import SceneKit
 from egbench.backend.physics import TORSIONAL_FRICTION_M
-from egbench.geometry import invert, make_transform
+from egbench.geometry import invert, make_transform, quats_wxyz
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.objects.asset import ObjectAsset
@@ -118,6 +118,11 @@ class SapienScene(SceneKit):
             self.world.anchor.entity.set_pose(pose(T_wrist_world))
         else:  # a kinematic target holds for one physics step
             self.world.anchor.kinematic_target = pose(T_wrist_world)
+
+    def _engine_follow_wrist(self, path_world: np.ndarray) -> None:
+        for T_wrist, q_wxyz in zip(path_world, quats_wxyz(path_world[:, :3, :3]), strict=True):
+            self.world.anchor.kinematic_target = pose(T_wrist, q_wxyz)
+            self._engine_step(1)
 
     def _engine_object_force(self, force_world: np.ndarray) -> None:
         self._object_force = np.asarray(force_world, np.float32) if np.any(force_world) else None

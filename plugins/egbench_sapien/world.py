@@ -35,10 +35,12 @@ _MAX_DEPENETRATION = 0.5
 _WELD_STIFFNESS, _WELD_DAMPING = 1e5, 600.0
 
 
-def pose(T: np.ndarray):
+def pose(T: np.ndarray, q_wxyz: np.ndarray | None = None):
+    """A SAPIEN pose of a transform (``q_wxyz``: its rotation's ``quat_wxyz`` where the caller has it)."""
     import sapien
 
-    return sapien.Pose(T[:3, 3].astype(np.float32), quat_wxyz(T[:3, :3]).astype(np.float32))
+    q = quat_wxyz(T[:3, :3]) if q_wxyz is None else q_wxyz
+    return sapien.Pose(T[:3, 3].astype(np.float32), q.astype(np.float32))
 
 
 def matrix(p) -> np.ndarray:
