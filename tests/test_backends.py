@@ -94,3 +94,20 @@ def test_fingertips_agree_across_backends_within_a_millimetre(gripper_name, came
     for simulator, values in tips.items():
         error = np.linalg.norm(np.array(values) - reference, axis=-1).max()
         assert error < 1e-3, f"{simulator} vs mujoco: {error * 1000:.3f} mm"
+
+
+def test_the_pybullet_client_keeps_its_functions_bound_to_its_own_server_until_it_disconnects():
+    """The PyBullet scene's client looks each function up once; after ``disconnect`` none of the kept ones may
+    reach the server pybullet hands the next client (it reuses the id)."""
+    pybullet = pytest.importorskip("pybullet")
+    from egbench_pybullet.simulator import _bullet_client
+
+    a = _bullet_client(pybullet)
+    assert a.getNumBodies() == 0 and "getNumBodies" in a.__dict__
+    a.disconnect()
+    b = _bullet_client(pybullet)
+    b.createMultiBody(baseMass=1.0)
+    with pytest.raises(pybullet.error):
+        a.getNumBodies()
+    assert b.getNumBodies() == 1
+    b.disconnect()

@@ -53,8 +53,10 @@ def test_rotvec_matrices_are_scipy_from_rotvec_bit_for_bit(rng):
 def test_quaternions_of_a_batch_are_each_rotations_own_bit_for_bit(rng):
     """``quats_wxyz`` converts a wrist path in one call: each row is what ``quat_wxyz`` gives it alone, in batches
     of slerped paths and of the awkward rotations mixed with ordinary ones (an off-orthogonal one among them)."""
-    from egbench.geometry import quats_wxyz
+    from egbench.geometry import _batched_quats_exact, _rotation_kernels, quats_wxyz
 
+    if _rotation_kernels() is not None:  # the one-call path is the one taken, so that it cannot vanish unnoticed
+        assert _batched_quats_exact()
     batches = [interpolate_poses(T0, T1, np.arange(1, 15) / 14)[:, :3, :3] for T0, T1 in _pairs(rng)]
     batches.append(np.stack([T[:3, :3] for pair in _pairs(rng) for T in pair]))
     batches.append(np.eye(3)[None])

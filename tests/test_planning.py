@@ -313,6 +313,7 @@ def test_the_kept_hand_geometry_of_workspace_rows_is_what_computing_it_afresh_gi
     if gripper.spec.closed_loops:
         assert workspace_hand_palm(gripper, index, np.arange(4)) is None
         return
+    workspace_hand_palm(gripper, index, rng.integers(0, len(index.actuators), 300))  # some rows kept already
     for size in (1, 7, 144, 40):
         rows = rng.integers(0, len(index.actuators), size)
         rows[-1] = rows[0]  # a repeat

@@ -213,7 +213,7 @@ def test_a_lazy_solve_many_has_one_budget_for_all_its_answers_and_must_answer_ev
     unreached = [_plan(reachable=False)] * 4
     settings = ProtocolSettings(solve_timeout_s=0.5)
     # 0.15 s an answer: each within the budget, two together too, four together not
-    with pytest.raises(CallTimeout):
+    with pytest.raises(CallTimeout, match=r"budget of 0\.5 s"):  # the setting, not what was left of it
         plan_grasp(_sets(4), jaw, _LazyScriptedIK(unreached, pause_s=0.15), CLOUD, settings)
     *_, arm_ok = plan_grasp(_sets(2), jaw, _LazyScriptedIK(unreached, pause_s=0.15), CLOUD, settings)
     assert not arm_ok
@@ -221,6 +221,11 @@ def test_a_lazy_solve_many_has_one_budget_for_all_its_answers_and_must_answer_ev
         plan_grasp(_sets(4), jaw, _LazyScriptedIK(unreached, extra=-1), CLOUD, ProtocolSettings())
     with pytest.raises(InvalidPluginOutput, match="more plans than the 4 contact sets"):
         plan_grasp(_sets(4), jaw, _LazyScriptedIK(unreached, extra=1), CLOUD, ProtocolSettings())
+    # a list is checked whole, though the first plan is reached and the rest is never read
+    listing = _ScriptedIK([_plan()] * 3)
+    listing.solve_many = lambda gripper, sets, cloud: [listing.solve(gripper, c, cloud) for c in sets[:3]]
+    with pytest.raises(InvalidPluginOutput, match="returned 3 plans for 4 contact sets"):
+        plan_grasp(_sets(4), jaw, listing, CLOUD, ProtocolSettings())
 
 
 @pytest.fixture(scope="module")

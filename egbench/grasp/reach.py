@@ -172,17 +172,17 @@ def hand_clearance_penalties(
 # What the clearance rules need of the hand in its palm frame, per plan: the collision points as planned and as
 # opened for the approach (K, 2C, 3), and how far each fingertip, opened, stands back from where it is planned along
 # its pad normal (K, N). They depend on the actuators alone.
-HandPalm = tuple[np.ndarray, np.ndarray]
+HandPalm = tuple[np.ndarray, np.ndarray | None]
 
 
 def _hand_palm(gripper: Gripper, actuators: np.ndarray, backed_off: bool = True) -> HandPalm:
-    """``HandPalm`` for actuator values (K, A); without ``backed_off`` its second part is not computed (zeros)."""
+    """``HandPalm`` for actuator values (K, A); without ``backed_off`` its second part is not computed (None)."""
     K = len(actuators)
     opened = gripper.pregrasp_actuators(actuators)
     corners = gripper.collision_points_palm(np.concatenate([actuators, opened]))
     corners = corners.reshape(2, K, -1, 3).transpose(1, 0, 2, 3).reshape(K, -1, 3)
     if not backed_off:
-        return corners, np.zeros((K, gripper.n_fingers))
+        return corners, None
     tips, pads = gripper.fingertip_frames_palm(actuators)
     return corners, -np.sum((gripper.fingertips_palm(opened) - tips) * pads, axis=-1)
 
@@ -199,12 +199,19 @@ def workspace_hand_palm(gripper: Gripper, index: WorkspaceIndex, rows: np.ndarra
     missing = np.unique(rows[~memo.known[rows]]) if memo.known is not None else np.unique(rows)
     if len(missing):
         corners, backed_off = _hand_palm(gripper, index.actuators[missing])
-        if memo.known is None:
+        assert backed_off is not None
+        if memo.known is None:  # the arrays first, ``known`` last: a row is marked known once its values are in
             L = len(index.actuators)
-            memo.known = np.zeros(L, bool)
             memo.corners = np.empty((L, *corners.shape[1:]))
             memo.backed_off = np.empty((L, *backed_off.shape[1:]))
-        memo.corners[missing], memo.backed_off[missing], memo.known[missing] = corners, backed_off, True
+            memo.corners[missing], memo.backed_off[missing] = corners, backed_off
+            known = np.zeros(L, bool)
+            known[missing] = True
+            memo.known = known
+        else:
+            memo.corners[missing], memo.backed_off[missing] = corners, backed_off
+            memo.known[missing] = True
+    assert memo.corners is not None and memo.backed_off is not None
     return memo.corners[rows], memo.backed_off[rows]
 
 
@@ -234,6 +241,8 @@ def hand_clearance_violations(
     lowest = np.einsum("kcj,kj->kc", corners, R[:, 2]).min(axis=1) + t[:, 2]
     backed = np.zeros(len(R), bool)
     if approach_clearance > 0:
+        if backed_off is None:
+            raise ValueError("hand_palm without the fingertips' back-off cannot judge approach_clearance")
         backed = backed_off.min(axis=1) < approach_clearance
     return {
         "palm_in_object": in_object,

@@ -4,7 +4,7 @@ wrist's path."""
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sized
 
 import numpy as np
 
@@ -13,7 +13,7 @@ from egbench.geometry import interpolate_poses, invert
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.interfaces import ContactSet, GraspPlan, IKSolver, ObjectCloud
-from egbench.trial.budget import call_budget
+from egbench.trial.budget import CallTimeout, call_budget
 from egbench.trial.checks import InvalidPluginOutput, check_plan
 
 
@@ -58,8 +58,8 @@ def plan_grasp(
     (``first_reachable``: the first; ``best_gqs``: the best by ``score`` of the first ``executed_top_k``); else
     the plan with the smallest residual. The flag says whether the arm reaches the returned plan.
 
-    Each ``solve`` call has ``solve_timeout_s`` (``CallTimeout`` past it) and its plan is checked
-    (``InvalidPluginOutput``, egbench.trial.checks)."""
+    Each ``solve`` call has ``solve_timeout_s`` (``CallTimeout`` past it), a ``solve_many`` call one such budget for
+    all it yields; each plan is checked (``InvalidPluginOutput``, egbench.trial.checks)."""
     wanted = settings.executed_top_k if settings.executed_set == "best_gqs" and score is not None else 1
     tried, reached = [], []
     attempts = sets[: settings.ik_attempts]
@@ -92,7 +92,8 @@ def _answers(
 
     A solver may plan the attempts together (``solve_many``, e.g. the analytic IK's ``batched``): one call, one
     budget, however lazily it yields (the time spent in it is summed across its answers); else one call per set,
-    each with its budget. ``InvalidPluginOutput`` when ``solve_many`` yields another number of plans than sets."""
+    each with its budget. ``InvalidPluginOutput`` when ``solve_many`` returns a sized collection (a list) of
+    another length than ``attempts``, or yields fewer or more plans than sets as far as they are read."""
     solve_many = getattr(ik, "solve_many", None)
     if solve_many is None:
         for contact_set in attempts:
@@ -106,13 +107,20 @@ def _answers(
     def next_answer(answers: Iterator[object] | None) -> tuple[Iterator[object], object]:
         nonlocal spent
         start = time.monotonic()
-        with call_budget(None if budget is None else max(budget - spent, 1e-6)):
-            try:
+        try:
+            with call_budget(None if budget is None else max(budget - spent, 1e-6)):
                 if answers is None:
-                    answers = iter(solve_many(gripper, attempts, cloud))
+                    result = solve_many(gripper, attempts, cloud)
+                    if isinstance(result, Sized) and len(result) != len(attempts):  # a list: checked whole
+                        raise InvalidPluginOutput(
+                            f"solve_many returned {len(result)} plans for {len(attempts)} contact sets"
+                        )
+                    answers = iter(result)
                 return answers, next(answers, _END)
-            finally:
-                spent += time.monotonic() - start
+        except CallTimeout:
+            raise CallTimeout(budget) from None  # the setting, not what was left of it
+        finally:
+            spent += time.monotonic() - start
 
     answers, answer = next_answer(None)
     for n in range(len(attempts)):

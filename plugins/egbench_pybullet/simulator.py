@@ -65,10 +65,15 @@ def _bullet_client(pybullet):
 
     class Client(BulletClient):
         def __getattr__(self, name: str) -> Any:
-            attribute = super().__getattr__(name)
-            if name != "disconnect":  # disconnecting also forgets the client id: never kept
-                self.__dict__[name] = attribute
+            attribute = self.__dict__[name] = super().__getattr__(name)
             return attribute
+
+        def disconnect(self) -> None:
+            # the kept functions hold this client's id, which pybullet gives the next client: forget them first
+            kept = [name for name in self.__dict__ if name not in ("_client", "_shapes", "_pid")]
+            for name in kept:
+                del self.__dict__[name]
+            super().__getattr__("disconnect")()
 
     return Client(connection_mode=pybullet.DIRECT)
 
