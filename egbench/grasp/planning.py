@@ -52,8 +52,8 @@ Actuate = Callable[[np.ndarray, np.ndarray, np.ndarray, int, np.ndarray], tuple[
 #   (K, 4, 4) -> ((K, 4, 4), (K, A))
 ActuateMany = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 # How many sets ``plan_many`` plans per batch, first to last (then the rest at once). A batched refinement's
-# iterations cost nearly as much for few sets as for many, so the first chunk holds what a trial usually needs
-# (``executed_top_k`` reachable sets); 8 planned fastest of 4, 6, 8, 16 and (4, 4) on throughput.py's suite.
+# iterations cost nearly as much for few sets as for many, so chunks are not small; 8 planned fastest of 4, 6, 8, 16
+# and (4, 4) on throughput.py's 56-trial suite.
 LAZY_CHUNKS: tuple[int, ...] = (8,)
 
 
@@ -304,11 +304,11 @@ class WristPlanner:
         """``plan`` for several contact sets, in order, lazily: the sets are planned a chunk at a time
         (``LAZY_CHUNKS``), the ``refine`` best aligned candidates of every set of a chunk turned into wrist poses and
         actuators by one ``actuate_many`` call, each set's best judged by the same rule. A caller that stops at the
-        first reachable plans pays for no later chunk. An open-chain hand's rows are refined independently of the
-        rows sharing their batch, so chunking changes no plan; a closed-loop hand's loop closure converges per
-        batch, so there every set is planned in one batch, as before."""
+        first reachable plans pays for no later chunk. Where the gripper's rows are computed independently of their
+        batch (``Gripper.rows_independent``) chunking changes no plan; elsewhere every set is planned in one batch,
+        as before."""
         start = 0
-        chunks = iter(LAZY_CHUNKS) if not gripper.spec.closed_loops else iter(())
+        chunks = iter(LAZY_CHUNKS) if gripper.rows_independent else iter(())
         while start < len(sets):
             stop = min(len(sets), start + next(chunks, len(sets)))
             yield from self._plan_batch(gripper, sets[start:stop], cloud, actuate_many)
@@ -478,7 +478,7 @@ class WristPlanner:
 
         # A closed-loop hand's joint values are solved for the whole batch together (one convergence test for all
         # rows), so a row's penalty can depend on which rows share its batch: there, every candidate, as before.
-        scores = _lazy_scores(fits, penalties, None if gripper.spec.closed_loops else top)
+        scores = _lazy_scores(fits, penalties, top if gripper.rows_independent else None)
         aligned = [(scores[i], candidates[i].order, candidates[i].row, candidates[i].T_palm_world) for i in scores]
         aligned.sort(key=lambda c: c[0])
         return aligned if top is None else aligned[:top]

@@ -188,29 +188,26 @@ def _hand_palm(gripper: Gripper, actuators: np.ndarray, backed_off: bool = True)
 
 
 def workspace_hand_palm(gripper: Gripper, index: WorkspaceIndex, rows: np.ndarray) -> HandPalm | None:
-    """``hand_palm`` of workspace rows (K,), each row's computed once per process and kept on the index: the
-    aligned candidates of every contact set are workspace rows, and the same rows recur. An open-chain hand's
-    kinematics give a row the same values whatever batch it is computed in, so what is kept is what computing the
-    K rows afresh would give, bit for bit; a closed-loop hand's loop closure converges per batch, so there None
-    (compute them with the batch)."""
-    if gripper.spec.closed_loops:
+    """``HandPalm`` of workspace rows (K,), each row's computed once per process and kept on the index: the aligned
+    candidates of every contact set are workspace rows, and the same rows recur. Kept only where the gripper's rows
+    come out the same whatever batch computes them (``Gripper.rows_independent``), so that what is kept is what
+    computing the K rows afresh gives, bit for bit; elsewhere None (compute them with the batch)."""
+    if not gripper.rows_independent:
         return None
     memo = index.hand_palm_rows
-    missing = np.unique(rows[~memo.known[rows]]) if memo.known is not None else np.unique(rows)
+    missing = np.unique(rows if memo.known is None else rows[~memo.known[rows]])
     if len(missing):
         corners, backed_off = _hand_palm(gripper, index.actuators[missing])
         assert backed_off is not None
-        if memo.known is None:  # the arrays first, ``known`` last: a row is marked known once its values are in
+        known = memo.known
+        if known is None:
             L = len(index.actuators)
             memo.corners = np.empty((L, *corners.shape[1:]))
             memo.backed_off = np.empty((L, *backed_off.shape[1:]))
-            memo.corners[missing], memo.backed_off[missing] = corners, backed_off
             known = np.zeros(L, bool)
-            known[missing] = True
-            memo.known = known
-        else:
-            memo.corners[missing], memo.backed_off[missing] = corners, backed_off
-            memo.known[missing] = True
+        memo.corners[missing], memo.backed_off[missing] = corners, backed_off
+        known[missing] = True  # marked once its values are in
+        memo.known = known
     assert memo.corners is not None and memo.backed_off is not None
     return memo.corners[rows], memo.backed_off[rows]
 

@@ -214,6 +214,14 @@ class Gripper:
         """Distance between the two points of each closed loop for link poses a scene reports (any frame): (L,)."""
         return loop_gaps_at(self.spec.closed_loops, link_poses_world)
 
+    @property
+    def rows_independent(self) -> bool:
+        """Whether a configuration's kinematics (link frames, tips, collision points) come out the same, bit for bit,
+        whatever batch it is computed in: an open chain's do; a closed loop's joint values are solved for the whole
+        batch at once (one convergence test), so there a row can depend on its batch. Planning that splits or keeps
+        rows (chunked refinement, kept row geometry, lazily checked candidates) relies on it."""
+        return not self.spec.closed_loops
+
     def link_transforms(self, actuators: np.ndarray) -> dict[str, np.ndarray]:
         """Link frames in the root frame for a batch of actuator values (B, A) → {link: (B, 4, 4)}."""
         return self.tree.frames(self.joint_values(actuators))

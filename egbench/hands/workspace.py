@@ -19,8 +19,9 @@ from egbench.hands.gripper import Gripper
 
 
 @dataclasses.dataclass
-class RowMemo:
-    """Arrays of per-row values, filled lazily: ``known`` (L,) says which rows hold theirs (None: none yet)."""
+class HandPalmRows:
+    """Each workspace row's ``egbench.grasp.reach.HandPalm`` (collision points (L, 2C, 3), fingertip back-off
+    (L, N)), filled as rows are asked for: ``known`` (L,) says which rows hold theirs (None: none yet)."""
 
     known: np.ndarray | None = None
     corners: np.ndarray | None = None
@@ -65,10 +66,10 @@ class WorkspaceIndex:
         return best
 
     @cached_property
-    def hand_palm_rows(self) -> RowMemo:
+    def hand_palm_rows(self) -> HandPalmRows:
         """Per row, the hand's palm-frame geometry the clearance rules need, filled as rows are asked for
         (``egbench.grasp.reach.workspace_hand_palm``)."""
-        return RowMemo()
+        return HandPalmRows()
 
     @cached_property
     def row_signatures(self) -> np.ndarray:

@@ -101,36 +101,29 @@ def _answers(
                 answer = ik.solve(gripper, contact_set, cloud)
             yield answer
         return
-    budget = settings.solve_timeout_s
-    spent = 0.0
+    budget, spent = settings.solve_timeout_s, 0.0
 
-    def next_answer(answers: Iterator[object] | None) -> tuple[Iterator[object], object]:
+    def within_budget(call: Callable[[], object]) -> object:
         nonlocal spent
         start = time.monotonic()
         try:
             with call_budget(None if budget is None else max(budget - spent, 1e-6)):
-                if answers is None:
-                    result = solve_many(gripper, attempts, cloud)
-                    if isinstance(result, Sized) and len(result) != len(attempts):  # a list: checked whole
-                        raise InvalidPluginOutput(
-                            f"solve_many returned {len(result)} plans for {len(attempts)} contact sets"
-                        )
-                    answers = iter(result)
-                return answers, next(answers, _END)
+                return call()
         except CallTimeout:
             raise CallTimeout(budget) from None  # the setting, not what was left of it
         finally:
             spent += time.monotonic() - start
 
-    answers, answer = next_answer(None)
+    result = within_budget(lambda: solve_many(gripper, attempts, cloud))
+    if isinstance(result, Sized) and len(result) != len(attempts):  # a list: checked whole, read or not
+        raise InvalidPluginOutput(f"solve_many returned {len(result)} plans for {len(attempts)} contact sets")
+    answers = iter(result)
     for n in range(len(attempts)):
+        answer = within_budget(lambda: next(answers, _END))
         if answer is _END:
             raise InvalidPluginOutput(f"solve_many returned {n} plans for {len(attempts)} contact sets")
         yield answer
-        if n + 1 < len(attempts):
-            answers, answer = next_answer(answers)
-    _, extra = next_answer(answers)
-    if extra is not _END:
+    if within_budget(lambda: next(answers, _END)) is not _END:
         raise InvalidPluginOutput(f"solve_many returned more plans than the {len(attempts)} contact sets")
 
 
