@@ -145,6 +145,26 @@ def test_one_worker_keeps_the_trial_timeout_and_rebuilds_what_a_stopped_trial_le
     assert _outcomes(tmp_path / "out") == _outcomes(tmp_path / "fresh")
 
 
+def test_a_trial_limit_that_falls_inside_an_import_stops_the_trial_after_it_and_leaves_the_module_whole(
+    tmp_path, monkeypatch
+):
+    # libraries guard optional imports with `except BaseException` (trimesh): a limit raised inside one would be
+    # swallowed there and leave the module broken for every later trial of the process
+    import importlib
+
+    from egbench.results.runner import TrialTimedOut, wall_clock_limit
+
+    (tmp_path / "slow_optional_import.py").write_text(
+        "import time\ntry:\n    time.sleep(0.3)\n    LOADED = True\nexcept BaseException:\n    LOADED = False\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    started = time.monotonic()
+    with pytest.raises(TrialTimedOut), wall_clock_limit(0.05):
+        module = importlib.import_module("slow_optional_import")
+        time.sleep(5)
+    assert module.LOADED and 0.3 <= time.monotonic() - started < 2
+
+
 def _row(result):
     """A stored result without what may differ between runs of one trial (the phase timings)."""
     return (result.trial_id, result.success, result.failure, result.gqs, result.ik_error_mm, result.details)

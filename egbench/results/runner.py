@@ -95,15 +95,33 @@ class TrialTimedOut(BaseException):
     trial's own ``except Exception`` does not store it as the trial's error)."""
 
 
+IMPORT_RETRY_S = 0.005  # how soon a limit that fell inside an import looks again
+
+
+def _importing(frame: Any) -> bool:
+    """Whether ``frame`` runs inside an import. Raising there breaks the imported module for good: libraries guard
+    optional imports with ``except BaseException`` (trimesh does, in dozens of modules), which would keep a stub in
+    place of the module and swallow the limit."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib._bootstrap"):
+            return True
+        frame = frame.f_back
+    return False
+
+
 @contextlib.contextmanager
 def wall_clock_limit(seconds: float) -> Iterator[None]:
     """Inside, ``TrialTimedOut`` is raised after ``seconds`` of wall-clock time (SIGALRM; the main thread of a POSIX
-    process only, elsewhere no limit). A trial inside native code is stopped when it returns to Python."""
+    process only, elsewhere no limit). A trial inside native code is stopped when it returns to Python; one inside
+    an import is stopped when the import is done (``IMPORT_RETRY_S``)."""
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
         yield
         return
 
     def expire(signum: int, frame: Any) -> None:
+        if _importing(frame):
+            signal.setitimer(signal.ITIMER_REAL, IMPORT_RETRY_S)
+            return
         raise TrialTimedOut
 
     previous = signal.signal(signal.SIGALRM, expire)
