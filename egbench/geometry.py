@@ -220,7 +220,9 @@ def rotvec_matrices(rotvec: np.ndarray) -> np.ndarray:
 
 
 def interpolate_poses(T0: np.ndarray, T1: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Poses at fractions s ∈ [0, 1] between two poses: linear in position, slerp in rotation → (K, 4, 4)."""
+    """Poses at fractions s ∈ [0, 1] between two poses: linear in position, slerp in rotation → (K, 4, 4). The
+    poses at 0 and 1 are ``T0`` and ``T1`` to the bit (a slerp's round-off there would make a wrist that ended a
+    path at ``T1`` differ from one commanded ``T1``, and a held wrist look like a moving one)."""
     s = np.asarray(s, float)
     kernels = _rotation_kernels()
     R0, R1 = np.asarray(T0[:3, :3], float), np.asarray(T1[:3, :3], float)
@@ -228,6 +230,8 @@ def interpolate_poses(T0: np.ndarray, T1: np.ndarray, s: np.ndarray) -> np.ndarr
     out[:, :3, :3] = _slerp_public(R0, R1, s) if kernels is None else _slerp_kernels(kernels, R0, R1, s)
     out[:, :3, 3] = (1 - s)[:, None] * T0[:3, 3] + s[:, None] * T1[:3, 3]
     out[:, 3, 3] = 1.0
+    out[s == 0.0] = T0
+    out[s == 1.0] = T1
     return out
 
 

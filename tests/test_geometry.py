@@ -17,14 +17,21 @@ def _pairs(rng):
     return [(make_transform(a, rng.normal(size=3)), make_transform(b, rng.normal(size=3))) for a, b in pairs]
 
 
-def test_interpolated_poses_are_scipy_slerp_bit_for_bit(rng):
+def test_interpolated_poses_are_scipy_slerp_bit_for_bit_between_the_ends_and_the_ends_themselves_at_them(rng):
     for T0, T1 in _pairs(rng):
         for n in (1, 5, 18):
-            s = np.arange(1, n + 1) / n
+            s = np.arange(0, n + 1) / n
             got = interpolate_poses(T0, T1, s)
             want = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T0[:3, :3], T1[:3, :3]])))(s).as_matrix()
-            np.testing.assert_array_equal(got[:, :3, :3], want)
-            np.testing.assert_array_equal(got[:, :3, 3], (1 - s)[:, None] * T0[:3, 3] + s[:, None] * T1[:3, 3])
+            inside = slice(1, n)
+            np.testing.assert_array_equal(got[inside, :3, :3], want[inside])
+            np.testing.assert_array_equal(
+                got[inside, :3, 3], ((1 - s)[:, None] * T0[:3, 3] + s[:, None] * T1[:3, 3])[inside]
+            )
+            # a wrist that ends a path is where a wrist commanded the end is, to the bit (else a hold after a lift
+            # would be stepped as a motion)
+            np.testing.assert_array_equal(got[0], T0)
+            np.testing.assert_array_equal(got[-1], T1)
         # the same pose again (a wrist slerping on from where it was last sent) gives the same numbers
         np.testing.assert_array_equal(interpolate_poses(T0, T1, s), interpolate_poses(T0, T1, s))
 
