@@ -7,7 +7,8 @@ Three passes per trial, all in this process:
 1. **timed** — ``WorkerContext.run(spec, out_dir=None, record=False)``, the real code path. A handful of
    single-call probes (scene.load_object, renderer creation, Renderer.update_scene/render, observe_points,
    estimate_normals, farthest_point_sampling) split the phases further; they cost ~1 µs per call, a few
-   calls per trial, and never touch the per-tick loop.
+   calls per trial. One probe sits in the step loop: the time inside each ``mj_step`` call (two clock reads,
+   under 1 µs a call), which splits execute into physics and the Python around it.
 2. **capture** — the same spec again with ``mujoco`` behind a tap on that scene, logging every mj_step /
    mj_forward call with the state and controls it was given. The capture pass is checked to reproduce the
    timed trial (same outcome, same step count); it is never timed.
@@ -47,6 +48,7 @@ from egbench.config.suite import expand, load_suite
 from egbench.geometry import interpolate_poses
 from egbench.registry import Registry
 from egbench.results.workers import WorkerContext
+from egbench.trial.judge import fingers_touching
 from egbench.trial.trace import Trace
 from egbench.trial.types import TrialResult, TrialSpec
 from egbench_mujoco.simulator import MujocoScene
@@ -69,6 +71,7 @@ class Probes:
         self.count: dict[str, int] = defaultdict(int)
         self.rebuilt = False
         self.points_seen = 0
+        self.observed = False
 
     def wrap(self, name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
         def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -88,6 +91,7 @@ class Probes:
             MujocoScene._ensure_renderer,
             MujocoScene.observe_points,
         )
+        orig_step = MujocoScene._engine_step
         orig_update, orig_render = mujoco.Renderer.update_scene, mujoco.Renderer.render
         orig_normals, orig_fps = egobserve.estimate_normals, egobserve.farthest_point_sampling
         probes = self
@@ -104,10 +108,17 @@ class Probes:
         def observe_points(scene):
             points, eye = probes.wrap("observe_points", orig_observe)(scene)
             probes.points_seen = len(points)
+            probes.observed = True
             return points, eye
 
+        def engine_step(scene, n):
+            # the physics steps after the observation are execute's (planning steps none)
+            t0 = time.perf_counter()
+            orig_step(scene, n)
+            probes.s["mj_step_execute" if probes.observed else "mj_step_settle"] += time.perf_counter() - t0
+
         MujocoScene.load_object, MujocoScene._ensure_renderer = load_object, ensure_renderer
-        MujocoScene.observe_points = observe_points
+        MujocoScene.observe_points, MujocoScene._engine_step = observe_points, engine_step
         mujoco.Renderer.update_scene = self.wrap("render", orig_update)
         mujoco.Renderer.render = self.wrap("render", orig_render)
         egobserve.estimate_normals = self.wrap("normals", orig_normals)
@@ -116,7 +127,7 @@ class Probes:
             yield self
         finally:
             MujocoScene.load_object, MujocoScene._ensure_renderer = orig_load, orig_ensure
-            MujocoScene.observe_points = orig_observe
+            MujocoScene.observe_points, MujocoScene._engine_step = orig_observe, orig_step
             mujoco.Renderer.update_scene, mujoco.Renderer.render = orig_update, orig_render
             egobserve.estimate_normals, egobserve.farthest_point_sampling = orig_normals, orig_fps
 
@@ -291,12 +302,14 @@ def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, floa
         "command": per_call_us(lambda: scene.command(T0, q)),
         "record_off": per_call_us(lambda: trace_off.maybe_record("x")),
         "record_on": per_call_us(lambda: trace_on.maybe_record("x")),
+        "touching": per_call_us(lambda: fingers_touching(scene)),
     }
-    # The whole tick loop with stepping switched off: its pure-Python cost per tick.
+    # The whole tick loop with only the engine's mj_step switched off: its pure-Python cost per tick, the wrist's
+    # path between ticks (WristPath.poses) and the mocap move before every physics step included.
     ticks = 100
     duration = ticks * settings.control_dt
     path = interpolate_poses(T0, T1, np.linspace(0, 1, ticks))
-    scene.step = lambda seconds: None
+    scene._engine_step = lambda n: None
     try:
         out["drive_slerp"] = (
             per_call_us(lambda: egexecute._ramp(scene, duration, settings, path, None, trace_off, "x", (T1, q)), n=1)
@@ -308,7 +321,7 @@ def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, floa
             / ticks
         )
     finally:
-        del scene.step
+        del scene._engine_step
     mujoco.mj_resetData(scene.model, scene.data)
     return out
 
@@ -454,40 +467,40 @@ def main(argv: list[str] | None = None) -> int:
         ("observe: estimate_normals (k-d tree + PCA)", probe["normals"]),
         (f"observe: farthest_point_sampling (ran {fps_ran}/{n})", probe["fps"]),
         ("observe: subsample and rest", obs_other),
-        ("execute: Python per tick in _ramp (+ checks)", egb["execute"] - bar["execute"]),
+        ("execute: in mj_step, egbench minus bare", probe["mj_step_execute"] - bar["execute"]),
+        ("execute: Python between the steps", egb["execute"] - probe["mj_step_execute"]),
     ]
     for label, seconds in lines:
         print(f"  {label:<48}{ms(seconds / n)}")
     if exec_calls:
-        per_tick = (egb["execute"] - bar["execute"]) / exec_calls * 1e6
-        bare_tick = bar["execute"] / exec_calls * 1e6
+        python = (egb["execute"] - probe["mj_step_execute"]) / exec_calls * 1e6
         print(
-            f"  execute ticks: {exec_calls / max(executed, 1):.0f} per trial; bare {bare_tick:.0f} µs/tick of physics,"
+            f"  execute: {exec_calls / max(executed, 1):.0f} mj_step calls per executed trial "
+            f"({executed}/{n} trials reached execute); per call bare {bar['execute'] / exec_calls * 1e6:.0f} µs "
+            f"(its own loop included), egbench {probe['mj_step_execute'] / exec_calls * 1e6:.0f} µs in mj_step "
+            f"+ {python:.0f} µs of Python around it"
         )
-        print(f"  egbench adds {per_tick:.0f} µs/tick ({executed}/{n} trials reached execute)")
     print()
     assert scene is not None
     tick = tick_costs(scene, settings)
     dt = settings.control_dt
-    all_ticks = exec_calls / max(executed, 1)
+    exec_steps = sum(r["bare"]["execute_steps"] for r in rows) / max(executed, 1)
+    frames = round(exec_steps * scene.clock.timestep / settings.record_dt)
     slerp_ticks = round(settings.approach_s / dt) + round(settings.lift_s / dt)
-    frames = round(all_ticks * dt / settings.record_dt)
-    print("per-call cost of the tick loop's pieces, in isolation (µs)")
-    print(f"  {'interpolate_pose (batched Slerp, per pose)':<48}{tick['interpolate_pose']:9.1f}")
-    print(f"  {'scene.command (matmul + mju_mat2Quat)':<48}{tick['command']:9.1f}")
-    print(f"  {'trace.maybe_record, record off':<48}{tick['record_off']:9.1f}")
-    print(f"  {'trace.maybe_record, record on (per frame)':<48}{tick['record_on']:9.1f}")
-    print(f"  {'_ramp tick without mj_step, approach/lift':<48}{tick['drive_slerp']:9.1f}")
-    print(f"  {'_ramp tick without mj_step, fixed segment':<48}{tick['drive_fixed']:9.1f}")
-    estimate = slerp_ticks * tick["drive_slerp"] + (all_ticks - slerp_ticks) * tick["drive_fixed"]
-    measured = (egb["execute"] - bar["execute"]) / max(executed, 1)
+    close_ticks = round(settings.close_s / dt)
+    print("what the Python between the steps is made of, per call in isolation (µs)")
+    print(f"  {'interpolate_pose (batched Slerp, per pose)':<52}{tick['interpolate_pose']:9.1f}")
+    print(f"  {'scene.command (matmul + mju_mat2Quat)':<52}{tick['command']:9.1f}")
+    print(f"  {'fingers_touching (the close phase, every tick)':<52}{tick['touching']:9.1f}")
+    print(f"  {'trace.maybe_record, record off':<52}{tick['record_off']:9.1f}")
+    print(f"  {'trace.maybe_record, record on (per frame)':<52}{tick['record_on']:9.1f}")
+    print(f"  {'_ramp tick, wrist moving (path + mocap per step)':<52}{tick['drive_slerp']:9.1f}")
+    print(f"  {'_ramp tick, fixed segment':<52}{tick['drive_fixed']:9.1f}")
+    estimate = slerp_ticks * tick["drive_slerp"] + close_ticks * (tick["command"] + tick["touching"])
+    measured = (egb["execute"] - probe["mj_step_execute"]) / max(executed, 1)
     print(
-        f"  → {slerp_ticks} approach/lift + {all_ticks - slerp_ticks:.0f} other ticks ≈ {estimate / 1e3:.1f} ms "
-        f"of Python per executed trial; measured extra {measured * 1e3:.1f} ms"
-    )
-    print(
-        f"    (the rest, {(measured - estimate / 1e6) * 1e3:.1f} ms: mj_step slower between Python ticks, "
-        "contact checks, noise)"
+        f"  → {slerp_ticks} approach/lift ticks + ~{close_ticks} close ticks ≈ {estimate / 1e3:.1f} ms per executed "
+        f"trial; measured {measured * 1e3:.1f} ms"
     )
     print(
         f"  → with recording on (the CLI default) add ~{frames} frames x {tick['record_on']:.0f} µs "

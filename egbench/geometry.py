@@ -235,6 +235,65 @@ def interpolate_poses(T0: np.ndarray, T1: np.ndarray, s: np.ndarray) -> np.ndarr
     return out
 
 
+def interpolate_pose_pairs(T0: np.ndarray, T1: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """``interpolate_poses(T0[k], T1[k], s)`` for each of K pose pairs (K, 4, 4) → (K, len(s), 4, 4), bit for bit, in
+    one call of scipy's kernels for all pairs where that gives each pair what its own call gives (checked once, at
+    first use); else pair by pair. A wrist ramp's paths between its ticks are computed at once, not one tick at a
+    time (~0.1 ms a call, most of it scipy's checks of each new rotation)."""
+    T0, T1, s = np.asarray(T0, float), np.asarray(T1, float), np.asarray(s, float)
+    kernels = _rotation_kernels() if _batched_slerp_exact() else None
+    if kernels is None or not len(T0) or not (s.min(initial=0.0) >= 0.0 and s.max(initial=0.0) <= 1.0):
+        return np.array([interpolate_poses(a, b, s) for a, b in zip(T0, T1, strict=True)]).reshape(
+            len(T0), len(s), 4, 4
+        )
+    out = np.zeros((len(T0), len(s), 4, 4))
+    out[:, :, :3, :3] = _slerp_pairs_kernels(kernels, T0[:, :3, :3], T1[:, :3, :3], s)
+    out[:, :, :3, 3] = (1 - s)[None, :, None] * T0[:, None, :3, 3] + s[None, :, None] * T1[:, None, :3, 3]
+    out[:, :, 3, 3] = 1.0
+    out[:, s == 0.0] = T0[:, None]
+    out[:, s == 1.0] = T1[:, None]
+    return out
+
+
+def _slerp_pairs_kernels(kernels, R0: np.ndarray, R1: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """``_slerp_kernels`` of each pair (K, 3, 3) → (K, len(s), 3, 3): its kernel calls on all pairs' rows at once."""
+    K, n = len(R0), len(s)
+    q0 = kernels.from_quat(
+        np.asarray(kernels.from_matrix(np.ascontiguousarray(R0), False)), normalize=False, copy=True, scalar_first=False
+    )
+    q1 = kernels.from_quat(
+        np.asarray(kernels.from_matrix(np.ascontiguousarray(R1), False)), normalize=False, copy=True, scalar_first=False
+    )
+    relative = kernels.from_quat(
+        np.asarray(kernels.compose_quat(kernels.inv(q0), q1)), normalize=True, copy=False, scalar_first=False
+    )
+    rotvec = np.asarray(kernels.as_rotvec(relative, False))
+    start = kernels.from_quat(np.repeat(np.asarray(q0), n, axis=0), normalize=False, copy=True, scalar_first=False)
+    steps = kernels.from_rotvec(np.ascontiguousarray((rotvec[:, None, :] * s[None, :, None]).reshape(K * n, 3)), False)
+    composed = kernels.from_quat(
+        np.asarray(kernels.compose_quat(start, steps)), normalize=True, copy=False, scalar_first=False
+    )
+    return np.asarray(kernels.as_matrix(composed)).reshape(K, n, 3, 3)
+
+
+@functools.cache
+def _batched_slerp_exact() -> bool:
+    kernels = _rotation_kernels()
+    if kernels is None:
+        return False
+    rng = np.random.default_rng(2)
+    R = Rotation.random(24, random_state=rng).as_matrix()
+    R[3] = R[2]  # the same rotation at both ends, a tiny step, a half turn
+    R[5] = R[4] @ Rotation.from_rotvec([1e-5, -2e-5, 0.0]).as_matrix()
+    R[7] = R[6] @ Rotation.from_rotvec([np.pi, 0.0, 0.0]).as_matrix()
+    for size in (1, 5, 8):
+        s = np.arange(1, size + 1) / size
+        batched = _slerp_pairs_kernels(kernels, R[0::2], R[1::2], s)
+        if not all(np.array_equal(batched[k], _slerp_kernels(kernels, R[2 * k], R[2 * k + 1], s)) for k in range(12)):
+            return False
+    return True
+
+
 def min_jerk(s):
     """Minimum-jerk time scaling of s ∈ [0, 1]: smooth start and stop (light linkages open up under a step)."""
     s = np.clip(s, 0.0, 1.0)

@@ -100,6 +100,10 @@ class Scene(Protocol):
     def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
         """Targets the wrist and the actuators track from now on (couplings map them onto driven joints)."""
 
+    def expect_palm_path(self, T_palm_world: np.ndarray, seconds: float) -> None:
+        """The palm poses (K, 4, 4) the next K ``command`` calls will send, each followed by ``step(seconds)``: a hint
+        that lets the scene prepare their motion at once. The physics is the same with or without it."""
+
     def step(self, seconds: float) -> None: ...
     def object_pose(self) -> np.ndarray: ...
     def object_speed(self) -> float: ...

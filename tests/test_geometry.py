@@ -72,3 +72,21 @@ def test_quaternions_of_a_batch_are_each_rotations_own_bit_for_bit(rng):
         assert got.shape == (len(R), 4)
         for k in range(len(R)):
             np.testing.assert_array_equal(got[k], quat_wxyz(R[k]))
+
+
+def test_pose_pairs_are_interpolated_as_each_pair_alone_bit_for_bit(rng):
+    """A wrist ramp's paths between ticks are computed in one call: each is what its own ``interpolate_poses`` call
+    gives, for random and awkward pairs mixed in one batch (the same rotation, a tiny step, a half turn, one
+    off-orthogonal)."""
+    from egbench.geometry import _batched_slerp_exact, _rotation_kernels, interpolate_pose_pairs
+
+    if _rotation_kernels() is not None:  # the one-call path is the one taken, so that it cannot vanish unnoticed
+        assert _batched_slerp_exact()
+    pairs = _pairs(rng)
+    T0, T1 = np.array([a for a, _ in pairs]), np.array([b for _, b in pairs])
+    for n in (1, 5, 8):
+        s = np.arange(1, n + 1) / n
+        got = interpolate_pose_pairs(T0, T1, s)
+        assert got.shape == (len(pairs), n, 4, 4)
+        for k, (a, b) in enumerate(pairs):
+            np.testing.assert_array_equal(got[k], interpolate_poses(a, b, s))

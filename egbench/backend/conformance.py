@@ -24,6 +24,7 @@ from egbench.config.presets import ProtocolSettings
 from egbench.geometry import (
     apply,
     axis_angle_matrices,
+    interpolate_poses,
     invert,
     make_transform,
     min_jerk,
@@ -449,6 +450,56 @@ def check_order_independence(
     return differences
 
 
+def wrist_ramp(scene: Scene, gripper: Gripper, *, seed: int = 0, arm: Arm | None = None, hint: str = "none"):
+    """The wrist moved between two free-space poses and back, tick by tick, the hand closing on the way: ``hint``
+    says what ``expect_palm_path`` is told first: ``none`` nothing, ``right`` the poses the ticks command, ``wrong``
+    others. Returns the fingertips and every link's pose at the end."""
+    dt = ProtocolSettings().control_dt
+    rng = np.random.default_rng(seed)
+    T_a, T_b = free_space_poses(gripper, 2, rng, arm)
+    actuators = closing_path(gripper, rng, 20)
+    scene.set_gripper(T_a, gripper.open_actuators)
+    s = min_jerk(np.arange(1, 21) / 20)
+    for T_from, T_to in ((T_a, T_b), (T_b, T_a)):
+        poses = interpolate_poses(T_from, T_to, s)
+        if hint != "none":
+            scene.expect_palm_path(poses if hint == "right" else poses[::-1], dt)
+        for T, a in zip(poses, actuators, strict=True):
+            scene.command(T, a)
+            scene.step(dt)
+    return scene.fingertips_world(), np.stack(list(scene.link_poses_world().values()))
+
+
+def check_path_hint(
+    simulator: Simulator,
+    gripper: Gripper,
+    *,
+    arm: Arm | None = None,
+    camera: dict[str, Any] | None = None,
+    seed: int = 0,
+    tolerance: float = 1e-9,
+) -> dict[str, float]:
+    """``expect_palm_path`` is a hint for speed only: ``wrist_ramp`` told the right poses, or wrong ones, ends where
+    it ends told nothing, on fresh scenes, to ``tolerance`` (m)."""
+    ends = _with_scenes(
+        simulator,
+        gripper,
+        camera,
+        arm,
+        3,
+        lambda s: [
+            wrist_ramp(x, gripper, seed=seed, arm=arm, hint=h)
+            for x, h in zip(s, ("none", "right", "wrong"), strict=True)
+        ],
+    )
+    differences = {"right_hint": _difference(ends[1], ends[0]), "wrong_hint": _difference(ends[2], ends[0])}
+    assert max(differences.values()) <= tolerance, (
+        f"{gripper.name}: a wrist ramp told its poses in advance ends elsewhere than one told nothing: {differences} "
+        f"(tolerance {tolerance:.0e})"
+    )
+    return differences
+
+
 def check_info_and_clock(scene: Scene, gripper: Gripper, *, name: str | None = None) -> dict[str, Any]:
     """``info()`` is JSON with the shared keys (``INFO_KEYS``: backend, version, timestep, solver, gripper_friction,
     object_friction, friction_rule), names this backend (``name``, when given), the gripper's and the loaded
@@ -549,6 +600,7 @@ CHECKS = (
     "external_force",
     "determinism",
     "order_independence",
+    "path_hint",
 )
 
 
@@ -586,6 +638,7 @@ def check_backend(
     on_fresh_scenes: dict[str, Callable[[], Any]] = {
         "determinism": lambda: check_determinism(simulator, gripper, **common),
         "order_independence": lambda: check_order_independence(simulator, gripper, **common),
+        "path_hint": lambda: check_path_hint(simulator, gripper, **common),
     }
     results: dict[str, Any] = {}
     if any(check in on_one_scene for check in checks):

@@ -3,9 +3,11 @@ absolute clock, and move a floating wrist steadily to its commanded pose."""
 
 from __future__ import annotations
 
+import collections
+
 import numpy as np
 
-from egbench.geometry import interpolate_poses, make_transform
+from egbench.geometry import interpolate_pose_pairs, interpolate_poses, make_transform, quats_wxyz
 
 # Where a floating gripper waits while the object settles and the camera looks: high above the table, palm down.
 T_PARK_PALM_WORLD = make_transform(np.diag([1.0, -1.0, -1.0]), np.array([0.0, 0.0, 1.2]))
@@ -41,17 +43,54 @@ class WristPath:
 
     def __init__(self, T_world: np.ndarray):
         self.current = self.target = T_world
+        self._expected: collections.deque[tuple[np.ndarray, np.ndarray, np.ndarray]] = collections.deque()
+        self._quats: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(path) → (path, its quaternions)
 
     def teleport(self, T_world: np.ndarray) -> None:
         self.current = self.target = T_world
+        self._expected.clear()
+        self._quats.clear()
 
     def command(self, T_world: np.ndarray) -> None:
         self.target = T_world
 
+    def expect(self, targets_world: np.ndarray, n: int, quaternions: bool = False) -> None:
+        """The targets (K, 4, 4) the next K commands will be, each followed by ``n`` physics steps: their paths (and,
+        for an engine that takes rotations so, their quaternions: ``quaternions_of``) are computed now, in one
+        batch. A path is used only for the start, target and ``n`` it was computed for; any other is computed when
+        it is stepped, so a wrong guess costs time, never a different motion."""
+        targets_world = np.asarray(targets_world, float)
+        self._expected.clear()
+        self._quats.clear()
+        if n < 1 or not len(targets_world):
+            return
+        starts = np.concatenate([self.current[None], targets_world[:-1]])
+        paths = interpolate_pose_pairs(starts, targets_world, np.arange(1, n + 1) / n)
+        self._expected.extend(zip(starts, targets_world, paths, strict=True))
+        if quaternions:
+            quats = quats_wxyz(paths[:, :, :3, :3].reshape(-1, 3, 3)).reshape(len(paths), n, 4)
+            self._quats = {id(path): (path, q) for path, q in zip(paths, quats, strict=True)}
+
+    def quaternions_of(self, path_world: np.ndarray) -> np.ndarray:
+        """``quats_wxyz`` of a path's rotations (K, 4): computed with the path where ``expect`` computed it."""
+        kept = self._quats.pop(id(path_world), None)
+        if kept is not None and kept[0] is path_world:
+            return kept[1]
+        return quats_wxyz(path_world[:, :3, :3])
+
     def poses(self, n: int) -> np.ndarray | None:
         """The wrist pose for each of the next ``n`` physics steps, or None where it does not move."""
+        expected = self._expected.popleft() if self._expected else None
         if n == 0 or np.array_equal(self.current, self.target):
             return None
-        path = interpolate_poses(self.current, self.target, np.arange(1, n + 1) / n)
+        if (
+            expected is not None
+            and len(expected[2]) == n
+            and np.array_equal(expected[0], self.current)
+            and np.array_equal(expected[1], self.target)
+        ):
+            path = expected[2]
+        else:
+            path = interpolate_poses(self.current, self.target, np.arange(1, n + 1) / n)
         self.current = self.target
         return path

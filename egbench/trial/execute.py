@@ -48,6 +48,8 @@ def _ramp(
             elapsed += dt
             trace.maybe_record(phase)
         return
+    if poses is not None:
+        scene.expect_palm_path(poses[:ticks], settings.control_dt)
     for k in range(ticks):
         scene.command(fixed[0] if poses is None else poses[k], fixed[1] if actuators is None else actuators[k])
         scene.step(settings.control_dt)

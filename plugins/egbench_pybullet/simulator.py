@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from egbench.backend.kit import SceneKit
 from egbench.backend.physics import TORSIONAL_FRICTION_M
 from egbench.backend.quiet import native_output_silenced
-from egbench.geometry import invert, make_transform, quats_wxyz
+from egbench.geometry import invert, make_transform
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.objects.asset import ObjectAsset
@@ -80,6 +80,7 @@ def _bullet_client(pybullet):
 
 class PybulletScene(SceneKit):
     backend = "pybullet"
+    wrist_quaternions = True
 
     def __init__(self, gripper: Gripper, camera: dict[str, Any], config: PybulletConfig, arm: Arm | None = None):
         super().__init__(gripper, camera, config.timestep, arm)
@@ -171,7 +172,7 @@ class PybulletScene(SceneKit):
         self._hold_wrist(T_wrist_world, xyzw(T_wrist_world[:3, :3]))
 
     def _engine_follow_wrist(self, path_world: np.ndarray) -> None:
-        for T_wrist, (w, x, y, z) in zip(path_world, quats_wxyz(path_world[:, :3, :3]), strict=True):
+        for T_wrist, (w, x, y, z) in zip(path_world, self.wrist.quaternions_of(path_world), strict=True):
             self._hold_wrist(T_wrist, [x, y, z, w])
             self._engine_step(1)
 

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from egbench.backend.kit import SceneKit
 from egbench.backend.physics import TORSIONAL_FRICTION_M
-from egbench.geometry import invert, make_transform, quats_wxyz
+from egbench.geometry import invert, make_transform
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.objects.asset import ObjectAsset
@@ -48,6 +48,7 @@ class SapienSimulator:
 
 class SapienScene(SceneKit):
     backend = "sapien"
+    wrist_quaternions = True
 
     def __init__(self, gripper: Gripper, camera: dict[str, Any], config: SapienConfig, arm: Arm | None = None):
         super().__init__(gripper, camera, config.timestep, arm)
@@ -120,7 +121,7 @@ class SapienScene(SceneKit):
             self.world.anchor.kinematic_target = pose(T_wrist_world)
 
     def _engine_follow_wrist(self, path_world: np.ndarray) -> None:
-        for T_wrist, q_wxyz in zip(path_world, quats_wxyz(path_world[:, :3, :3]), strict=True):
+        for T_wrist, q_wxyz in zip(path_world, self.wrist.quaternions_of(path_world), strict=True):
             self.world.anchor.kinematic_target = pose(T_wrist, q_wxyz)
             self._engine_step(1)
 
