@@ -1,6 +1,6 @@
 """Trial overhead: egbench's trial path against a bare MuJoCo script doing the same physics and renders.
 
-    python benchmarks/trial_overhead.py [--trials N] [--gripper NAME] [--warmup K]
+    python benchmarks/trial_overhead.py [--trials N] [--gripper NAME] [--warmup K] [--repeat R]
 
 Three passes per trial, all in this process:
 
@@ -252,7 +252,7 @@ class Bare:
         t2 = time.perf_counter()
         self._steps(cap, split, len(cap.nstep))
         t3 = time.perf_counter()
-        obj = self.model.geom("object_geom").id
+        obj = self.model.geom("object_visual").id  # what the camera sees (the hull is in a hidden group)
         pixels = (
             0 if seg is None else int(((seg[..., 0] == obj) & (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM))).sum())
         )
@@ -344,6 +344,10 @@ def pick_specs(gripper: str, n: int, warmup: int) -> tuple[list[TrialSpec], list
     return timed, others[:warmup]
 
 
+def _sim_seconds(result: TrialResult) -> float:
+    return sum(result.timings_s.get(p, 0.0) for p in SIM_PHASES)
+
+
 def ms(seconds: float) -> str:
     return f"{seconds * 1e3:9.1f}"
 
@@ -353,36 +357,52 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--trials", type=int, default=6, help="quickstart trials to time (default 6)")
     parser.add_argument("--gripper", default="barrett_bh8_280", help="quickstart gripper (default barrett_bh8_280)")
     parser.add_argument("--warmup", type=int, default=1, help="untimed trials first (imports, GL start-up)")
+    parser.add_argument("--repeat", type=int, default=3, help="passes of each kind, the fastest kept (default 3)")
     args = parser.parse_args(argv)
-    if args.trials < 1:
-        parser.error("--trials must be at least 1")
+    if args.trials < 1 or args.repeat < 1:
+        parser.error("--trials and --repeat must be at least 1")
 
     timed, warm = pick_specs(args.gripper, args.trials, args.warmup)
     ctx = WorkerContext(Registry.default())
-    for spec in warm:
-        ctx.run(spec, out_dir=None, record=False)
-
     camera = timed[0].protocol["camera"]
     bare = Bare(camera["width"], camera["height"])
     rows: list[dict[str, Any]] = []
     mismatches: list[str] = []
     scene: MujocoScene | None = None
-    for spec in timed:
-        probes = Probes()
-        with probes.installed():
-            t0 = time.perf_counter()
-            result = ctx.run(spec, out_dir=None, record=False)
-            wall = time.perf_counter() - t0
-        if result.details.get("error"):
-            sys.exit(f"{result.trial_id}: {result.details['error']}")
+    # Each pass `--repeat` times, the least disturbed kept (the same trial gives the same steps every time, checked):
+    # the timed trials as a sequence after the warm-up, so each repeat rebuilds where the first did; each trial's
+    # capture (a trial's trajectory does not depend on what the scene ran before) replayed as often.
+    for repeat in range(args.repeat):
+        for spec in warm:
+            ctx.run(spec, out_dir=None, record=False)
+        for i, spec in enumerate(timed):
+            probes = Probes()
+            with probes.installed():
+                t0 = time.perf_counter()
+                result = ctx.run(spec, out_dir=None, record=False)
+                wall = time.perf_counter() - t0
+            if result.details.get("error"):
+                sys.exit(f"{result.trial_id}: {result.details['error']}")
+            row = {"spec": spec, "result": result, "wall": wall, "probes": probes}
+            if repeat == 0:
+                rows.append(row)
+            elif _sim_seconds(result) < _sim_seconds(rows[i]["result"]):
+                rows[i].update(row)
+            if (result.failure, result.details.get("sim_steps")) != (
+                rows[i]["result"].failure,
+                rows[i]["result"].details.get("sim_steps"),
+            ):
+                mismatches.append(f"{spec.object_name}#{spec.trial_index} (repeat {repeat})")
+    for row in rows:
+        spec, result = row["spec"], row["result"]
         scene = next(v for k, v in ctx._cache.items() if k[0] == "scene")
         cap, again = capture_trial(ctx, scene, spec)
         same = (again.failure, again.details.get("sim_steps")) == (result.failure, result.details.get("sim_steps"))
         bare.use(scene.model)
-        b = bare.replay(cap)
-        if not same or b["execute_steps"] != result.details.get("sim_steps", 0):
+        replays = [bare.replay(cap) for _ in range(args.repeat)]
+        row["bare"] = {**replays[0], **{p: min(r[p] for r in replays) for p in SIM_PHASES}}
+        if not same or row["bare"]["execute_steps"] != result.details.get("sim_steps", 0):
             mismatches.append(f"{spec.object_name}#{spec.trial_index}")
-        rows.append({"spec": spec, "result": result, "wall": wall, "probes": probes, "bare": b})
 
     # ---- report --------------------------------------------------------------------------------------------
     n = len(rows)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -27,8 +28,10 @@ def run_benchmark(name: str, *args, cwd: Path = REPO) -> str:
 
 def test_trial_overhead():
     # one warm-up trial: it is a MuJoCo trial too, whatever else the quickstart runs
-    out = run_benchmark("trial_overhead.py", "--trials", 1, "--warmup", 1, "--gripper", "parallel_jaw")
-    assert "bare replay reproduces the trajectory" in out
+    out = run_benchmark("trial_overhead.py", "--trials", 1, "--warmup", 1, "--repeat", 2, "--gripper", "parallel_jaw")
+    assert "bare replay reproduces the trajectory" in out and "capture pass reproduced every timed trial" in out
+    pixels = re.search(r"object pixels egbench/bare \[\((\d+), (\d+)\)\]", out)
+    assert pixels and pixels[1] == pixels[2] != "0", "the bare renders see the object as the trial's camera does"
 
 
 def test_backend_agreement():
