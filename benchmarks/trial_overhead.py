@@ -45,7 +45,7 @@ import egbench.trial.execute as egexecute
 import egbench.trial.observe as egobserve
 from egbench.config.presets import ProtocolSettings
 from egbench.config.suite import expand, load_suite
-from egbench.geometry import interpolate_poses
+from egbench.geometry import interpolate_poses, make_transform
 from egbench.registry import Registry
 from egbench.results.workers import WorkerContext
 from egbench.trial.judge import fingers_touching
@@ -287,6 +287,35 @@ def per_call_us(fn: Callable[[], Any], n: int = 200, repeat: int = 5) -> float:
     return best * 1e6
 
 
+def interleaved_step_us(scene: MujocoScene, steps: int = 2000, repeat: int = 3) -> dict[str, float]:
+    """µs inside one mj_step from a resting copy of the scene's state, alone in a loop, and with what a moving-wrist
+    step has between its physics steps (one slerp of a tick's path) or a streaming numpy pass over 1.6 MB between:
+    whether Python between the steps makes the steps themselves slower, and whether it is the data it touches."""
+    m = scene.model
+    T0, T1 = np.eye(4), make_transform(np.eye(3), np.array([0.1, 0.0, 0.0]))
+    fractions = np.arange(1, 6) / 5
+    junk = np.ones(200_000)
+    between = {
+        "alone": lambda: None,
+        "a slerp between": lambda: interpolate_poses(T0, T1, fractions),
+        "1.6 MB of numpy between": junk.sum,
+    }
+    best = dict.fromkeys(between, float("inf"))
+    for _ in range(repeat):
+        for name, work in between.items():
+            d = mujoco.MjData(m)
+            d.qpos[:] = scene.data.qpos
+            mujoco.mj_forward(m, d)
+            inside = 0.0
+            for _ in range(steps):
+                work()
+                t0 = time.perf_counter()
+                mujoco.mj_step(m, d)
+                inside += time.perf_counter() - t0
+            best[name] = min(best[name], inside / steps * 1e6)
+    return best
+
+
 def tick_costs(scene: MujocoScene, settings: ProtocolSettings) -> dict[str, float]:
     """µs per call of what ``_drive`` does each tick besides stepping (the scene is left reset)."""
     T0 = scene.object_pose()  # any two poses will do
@@ -502,6 +531,7 @@ def main(argv: list[str] | None = None) -> int:
         )
     print()
     assert scene is not None
+    interleaved = interleaved_step_us(scene)
     tick = tick_costs(scene, settings)
     dt = settings.control_dt
     exec_steps = sum(r["bare"]["execute_steps"] for r in rows) / max(executed, 1)
@@ -521,6 +551,10 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"  → {slerp_ticks} approach/lift ticks + ~{close_ticks} close ticks ≈ {estimate / 1e3:.1f} ms per executed "
         f"trial; measured {measured * 1e3:.1f} ms"
+    )
+    print(
+        "  mj_step of this scene, µs inside one call (best of 3 × 2000): "
+        + ", ".join(f"{name} {us:.1f}" for name, us in interleaved.items())
     )
     print(
         f"  → with recording on (the CLI default) add ~{frames} frames x {tick['record_on']:.0f} µs "
