@@ -1,9 +1,11 @@
 """Running suites into a results store: skipping finished trials, surviving crashes, keeping errors."""
 
+import contextlib
 import os
 import signal
 import sqlite3
 import subprocess
+import sys
 import time
 
 import pytest
@@ -145,24 +147,52 @@ def test_one_worker_keeps_the_trial_timeout_and_rebuilds_what_a_stopped_trial_le
     assert _outcomes(tmp_path / "out") == _outcomes(tmp_path / "fresh")
 
 
-def test_a_trial_limit_that_falls_inside_an_import_stops_the_trial_after_it_and_leaves_the_module_whole(
-    tmp_path, monkeypatch
+_SLOW_OPTIONAL_IMPORT = (
+    "import time\ntry:\n    time.sleep(0.3)\n    LOADED = True\nexcept BaseException:\n    LOADED = False\n"
+)
+
+
+def _slow_module(tmp_path, monkeypatch, name: str, text: str = _SLOW_OPTIONAL_IMPORT) -> str:
+    (tmp_path / f"{name}.py").write_text(text)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.delitem(sys.modules, name, raising=False)  # imported afresh by every run, removed after
+    return name
+
+
+@pytest.mark.parametrize("limits", ["trial", "call", "trial around call"])
+def test_a_limit_that_falls_inside_an_import_stops_the_code_after_it_and_leaves_the_module_whole(
+    limits, tmp_path, monkeypatch
 ):
     # libraries guard optional imports with `except BaseException` (trimesh): a limit raised inside one would be
     # swallowed there and leave the module broken for every later trial of the process
     import importlib
 
     from egbench.results.runner import TrialTimedOut, wall_clock_limit
+    from egbench.trial.budget import CallTimeout, call_budget
 
-    (tmp_path / "slow_optional_import.py").write_text(
-        "import time\ntry:\n    time.sleep(0.3)\n    LOADED = True\nexcept BaseException:\n    LOADED = False\n"
-    )
-    monkeypatch.syspath_prepend(str(tmp_path))
+    name = _slow_module(tmp_path, monkeypatch, f"slow_import_{limits.replace(' ', '_')}")
+    trial = wall_clock_limit(0.05) if limits != "call" else contextlib.nullcontext()
+    call = call_budget(0.05 if limits == "call" else 10.0) if limits != "trial" else contextlib.nullcontext()
     started = time.monotonic()
-    with pytest.raises(TrialTimedOut), wall_clock_limit(0.05):
-        module = importlib.import_module("slow_optional_import")
+    with pytest.raises(CallTimeout if limits == "call" else TrialTimedOut), trial, call:
+        module = importlib.import_module(name)
         time.sleep(5)
     assert module.LOADED and 0.3 <= time.monotonic() - started < 2
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)  # no alarm left armed behind
+
+
+def test_a_limit_waits_for_an_import_only_so_long(tmp_path, monkeypatch):
+    import importlib
+
+    import egbench.trial.budget as budget
+    from egbench.results.runner import TrialTimedOut, wall_clock_limit
+
+    monkeypatch.setattr(budget, "IMPORT_GRACE_S", 0.1)
+    name = _slow_module(tmp_path, monkeypatch, "never_ending_import", "import time\ntime.sleep(5)\n")
+    started = time.monotonic()
+    with pytest.raises(TrialTimedOut), wall_clock_limit(0.05):
+        importlib.import_module(name)
+    assert time.monotonic() - started < 1
 
 
 def _row(result):

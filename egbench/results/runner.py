@@ -11,6 +11,7 @@ import os
 import platform
 import signal
 import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, Generic, TypeVar
@@ -25,6 +26,7 @@ from egbench.results.outcome import crashed_result, error_result, timeout_result
 from egbench.results.report import META_CONFIGURATIONS, META_PLUGIN_FINGERPRINTS, config_hash, configuration
 from egbench.results.store import ResultStore
 from egbench.results.workers import WorkerContext, plan_groups, worker_init, worker_run
+from egbench.trial.budget import defer_past_import, frames_now
 from egbench.trial.types import TrialResult, TrialSpec
 
 EXECUTORS = ("local", "ray")
@@ -95,32 +97,18 @@ class TrialTimedOut(BaseException):
     trial's own ``except Exception`` does not store it as the trial's error)."""
 
 
-IMPORT_RETRY_S = 0.005  # how soon a limit that fell inside an import looks again
-
-
-def _importing(frame: Any) -> bool:
-    """Whether ``frame`` runs inside an import. Raising there breaks the imported module for good: libraries guard
-    optional imports with ``except BaseException`` (trimesh does, in dozens of modules), which would keep a stub in
-    place of the module and swallow the limit."""
-    while frame is not None:
-        if frame.f_code.co_filename.startswith("<frozen importlib._bootstrap"):
-            return True
-        frame = frame.f_back
-    return False
-
-
 @contextlib.contextmanager
 def wall_clock_limit(seconds: float) -> Iterator[None]:
     """Inside, ``TrialTimedOut`` is raised after ``seconds`` of wall-clock time (SIGALRM; the main thread of a POSIX
     process only, elsewhere no limit). A trial inside native code is stopped when it returns to Python; one inside
-    an import is stopped when the import is done (``IMPORT_RETRY_S``)."""
+    an import when the import is done, or ``IMPORT_GRACE_S`` late (``egbench.trial.budget.defer_past_import``)."""
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
         yield
         return
+    due, scope = time.monotonic() + seconds, frames_now()
 
     def expire(signum: int, frame: Any) -> None:
-        if _importing(frame):
-            signal.setitimer(signal.ITIMER_REAL, IMPORT_RETRY_S)
+        if defer_past_import(frame, scope, due):
             return
         raise TrialTimedOut
 
