@@ -415,13 +415,12 @@ def main(argv: list[str] | None = None) -> int:
             row = {"spec": spec, "result": result, "wall": wall, "probes": probes}
             if repeat == 0:
                 rows.append(row)
-            elif _sim_seconds(result) < _sim_seconds(rows[i]["result"]):
-                rows[i].update(row)
-            if (result.failure, result.details.get("sim_steps")) != (
-                rows[i]["result"].failure,
-                rows[i]["result"].details.get("sim_steps"),
-            ):
+                continue
+            first = rows[i]["result"]
+            if (result.failure, result.details.get("sim_steps")) != (first.failure, first.details.get("sim_steps")):
                 mismatches.append(f"{spec.object_name}#{spec.trial_index} (repeat {repeat})")
+            elif _sim_seconds(result) < _sim_seconds(first):
+                rows[i].update(row)
     for row in rows:
         spec, result = row["spec"], row["result"]
         scene = next(v for k, v in ctx._cache.items() if k[0] == "scene")

@@ -283,14 +283,20 @@ def _batched_slerp_exact() -> bool:
         return False
     rng = np.random.default_rng(2)
     R = Rotation.random(24, random_state=rng).as_matrix()
-    R[3] = R[2]  # the same rotation at both ends, a tiny step, a half turn
+    R[3] = R[2]  # the same rotation at both ends, a tiny step, a half turn, an off-orthogonal one
     R[5] = R[4] @ Rotation.from_rotvec([1e-5, -2e-5, 0.0]).as_matrix()
     R[7] = R[6] @ Rotation.from_rotvec([np.pi, 0.0, 0.0]).as_matrix()
-    for size in (1, 5, 8):
-        s = np.arange(1, size + 1) / size
-        batched = _slerp_pairs_kernels(kernels, R[0::2], R[1::2], s)
-        if not all(np.array_equal(batched[k], _slerp_kernels(kernels, R[2 * k], R[2 * k + 1], s)) for k in range(12)):
-            return False
+    R[8] = R[8] * (1 + 1e-9)
+    try:
+        for size in (1, 5, 8):
+            s = np.arange(1, size + 1) / size
+            batched = _slerp_pairs_kernels(kernels, R[0::2], R[1::2], s)
+            if not all(
+                np.array_equal(batched[k], _slerp_kernels(kernels, R[2 * k], R[2 * k + 1], s)) for k in range(12)
+            ):
+                return False
+    except Exception:  # another scipy's kernels: pair by pair
+        return False
     return True
 
 

@@ -102,7 +102,8 @@ class Scene(Protocol):
 
     def expect_palm_path(self, T_palm_world: np.ndarray, seconds: float) -> None:
         """The palm poses (K, 4, 4) the next K ``command`` calls will send, each followed by ``step(seconds)``: a hint
-        that lets the scene prepare their motion at once. The physics is the same with or without it."""
+        that lets the scene prepare their motion at once. The physics is the same with or without it. Optional: the
+        protocol calls it only where the scene has it (``egbench.trial.execute.tell_palm_path``)."""
 
     def step(self, seconds: float) -> None: ...
     def object_pose(self) -> np.ndarray: ...

@@ -10,6 +10,7 @@ from egbench.backend.conformance import (
     check_determinism,
     check_info_and_clock,
     check_order_independence,
+    check_path_hint,
     check_scene_kinematics,
     check_servo_tracking,
 )
@@ -38,6 +39,7 @@ __all__ = [
     "check_info_and_clock",
     "check_object_set",
     "check_order_independence",
+    "check_path_hint",
     "check_scene_kinematics",
     "check_servo_tracking",
     "check_simulator",

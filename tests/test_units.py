@@ -344,3 +344,44 @@ def test_results_summary_counts_rates_means_and_keeps_configurations_apart():
     assert (barrett.trials, barrett.success_rate, barrett.failures) == (1, 0.0, {"no_contact": 1})
     (line,) = notes(summaries)
     assert "parallel_jaw" in line and "protocol.hold_s (1.0, 5.0)" in line
+
+
+def test_a_wrist_path_told_its_targets_steps_the_paths_it_computed_for_them_and_only_those(rng, monkeypatch):
+    from scipy.spatial.transform import Rotation
+
+    import egbench.backend.stepping as stepping
+    from egbench.backend.stepping import WristPath
+    from egbench.geometry import interpolate_poses, make_transform, quats_wxyz
+
+    T0 = make_transform(Rotation.random(random_state=rng).as_matrix(), rng.normal(size=3))
+    T1 = make_transform(Rotation.random(random_state=rng).as_matrix(), rng.normal(size=3))
+    targets = interpolate_poses(T0, T1, np.arange(1, 5) / 4)
+
+    def walk(path: WristPath, n: int, hint: np.ndarray | None) -> list[tuple[np.ndarray, np.ndarray, bool]]:
+        if hint is not None:
+            path.expect(hint, 5, quaternions=True)
+        steps = []
+        for T in targets:
+            path.command(T.copy())  # the same numbers in another array, as a command computes them
+            kept = path._expected[0].path if path._expected else None
+            poses = path.poses(n)
+            steps.append((poses, path.quaternions_of(poses), poses is kept))
+        return steps
+
+    alone = walk(WristPath(T0), 5, None)
+    conversions = []
+    monkeypatch.setattr(stepping, "quats_wxyz", lambda R: conversions.append(len(R)) or quats_wxyz(R))
+    told = walk(WristPath(T0), 5, targets)
+    monkeypatch.undo()
+    assert all(used for _, _, used in told)  # the hint was used: every path the one computed in advance
+    assert conversions == [len(targets) * 5]  # and its quaternions, converted once for the whole ramp
+    for (p, q, _), (p_told, q_told, _) in zip(alone, told, strict=True):
+        np.testing.assert_array_equal(p_told, p)
+        np.testing.assert_array_equal(q_told, q)
+        np.testing.assert_array_equal(q, quats_wxyz(p[:, :3, :3]))
+    # told other targets, or another step count: the paths are computed afresh, the same motion
+    for hint, n in ((targets[::-1], 5), (targets, 4)):
+        other = walk(WristPath(T0), n, hint)
+        assert not any(used for _, _, used in other)
+        for (p, _, _), (p_other, _, _) in zip(walk(WristPath(T0), n, None), other, strict=True):
+            np.testing.assert_array_equal(p_other, p)

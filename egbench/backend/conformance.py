@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from collections.abc import Callable, Collection
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -35,6 +35,7 @@ from egbench.hands.arm import Arm
 from egbench.hands.gripper import LOOP_TOLERANCE, Gripper
 from egbench.interfaces import Scene, Simulator
 from egbench.objects.asset import ObjectAsset
+from egbench.trial.execute import tell_palm_path
 from egbench.trial.judge import fingers_touching, unstable
 
 CONFORMANCE_GRIPPERS = ("parallel_jaw", "barrett_bh8_280", "ruth")  # open chain, couplings, a closed loop
@@ -450,10 +451,16 @@ def check_order_independence(
     return differences
 
 
-def wrist_ramp(scene: Scene, gripper: Gripper, *, seed: int = 0, arm: Arm | None = None, hint: str = "none"):
+Hint = Literal["none", "right", "wrong poses", "wrong steps"]
+
+
+def wrist_ramp(
+    scene: Scene, gripper: Gripper, *, seed: int = 0, arm: Arm | None = None, hint: Hint = "none"
+) -> tuple[np.ndarray, np.ndarray]:
     """The wrist moved between two free-space poses and back, tick by tick, the hand closing on the way: ``hint``
-    says what ``expect_palm_path`` is told first: ``none`` nothing, ``right`` the poses the ticks command, ``wrong``
-    others. Returns the fingertips and every link's pose at the end."""
+    says what ``expect_palm_path`` is told first: ``none`` nothing, ``right`` the poses the ticks command, ``wrong
+    poses`` others, ``wrong steps`` the right poses with another time between them. Returns the fingertips and every
+    link's pose at the end."""
     dt = ProtocolSettings().control_dt
     rng = np.random.default_rng(seed)
     T_a, T_b = free_space_poses(gripper, 2, rng, arm)
@@ -463,7 +470,9 @@ def wrist_ramp(scene: Scene, gripper: Gripper, *, seed: int = 0, arm: Arm | None
     for T_from, T_to in ((T_a, T_b), (T_b, T_a)):
         poses = interpolate_poses(T_from, T_to, s)
         if hint != "none":
-            scene.expect_palm_path(poses if hint == "right" else poses[::-1], dt)
+            tell_palm_path(
+                scene, poses[::-1] if hint == "wrong poses" else poses, 2 * dt if hint == "wrong steps" else dt
+            )
         for T, a in zip(poses, actuators, strict=True):
             scene.command(T, a)
             scene.step(dt)
@@ -477,22 +486,20 @@ def check_path_hint(
     arm: Arm | None = None,
     camera: dict[str, Any] | None = None,
     seed: int = 0,
-    tolerance: float = 1e-9,
+    tolerance: float = 0.0,
 ) -> dict[str, float]:
-    """``expect_palm_path`` is a hint for speed only: ``wrist_ramp`` told the right poses, or wrong ones, ends where
-    it ends told nothing, on fresh scenes, to ``tolerance`` (m)."""
+    """``expect_palm_path`` is a hint for speed only: ``wrist_ramp`` told the right poses, wrong ones or the wrong
+    time between them ends where it ends told nothing, on fresh scenes, to ``tolerance`` (m; 0: to the bit)."""
+    hints: tuple[Hint, ...] = ("none", "right", "wrong poses", "wrong steps")
     ends = _with_scenes(
         simulator,
         gripper,
         camera,
         arm,
-        3,
-        lambda s: [
-            wrist_ramp(x, gripper, seed=seed, arm=arm, hint=h)
-            for x, h in zip(s, ("none", "right", "wrong"), strict=True)
-        ],
+        len(hints),
+        lambda s: [wrist_ramp(x, gripper, seed=seed, arm=arm, hint=h) for x, h in zip(s, hints, strict=True)],
     )
-    differences = {"right_hint": _difference(ends[1], ends[0]), "wrong_hint": _difference(ends[2], ends[0])}
+    differences = {f"{hint} hint": _difference(end, ends[0]) for hint, end in zip(hints[1:], ends[1:], strict=True)}
     assert max(differences.values()) <= tolerance, (
         f"{gripper.name}: a wrist ramp told its poses in advance ends elsewhere than one told nothing: {differences} "
         f"(tolerance {tolerance:.0e})"
@@ -621,8 +628,8 @@ def check_backend(
     ``simulator.make_scene(gripper, camera, arm)`` builds. ``camera``: the protocol preset's camera unless given;
     ``name``: the name the backend is registered under, which ``info()['backend']`` must be. ``fingertip_tolerance``
     and ``loop_tolerance`` apply to the teleport and the servo checks, ``repeat_tolerance`` to determinism and
-    order independence. Raises AssertionError with the numbers at the first failure; returns each check's
-    measurements by check name."""
+    order independence (``path_hint`` asks for the same numbers to the bit). Raises AssertionError with the numbers
+    at the first failure; returns each check's measurements by check name."""
     unknown = sorted(set(checks) - set(CHECKS))
     if unknown:
         raise ValueError(f"unknown conformance checks {unknown}; known: {list(CHECKS)}")
@@ -638,7 +645,7 @@ def check_backend(
     on_fresh_scenes: dict[str, Callable[[], Any]] = {
         "determinism": lambda: check_determinism(simulator, gripper, **common),
         "order_independence": lambda: check_order_independence(simulator, gripper, **common),
-        "path_hint": lambda: check_path_hint(simulator, gripper, **common),
+        "path_hint": lambda: check_path_hint(simulator, gripper, **{**common, "tolerance": 0.0}),
     }
     results: dict[str, Any] = {}
     if any(check in on_one_scene for check in checks):

@@ -4,6 +4,7 @@ absolute clock, and move a floating wrist steadily to its commanded pose."""
 from __future__ import annotations
 
 import collections
+import dataclasses
 
 import numpy as np
 
@@ -43,13 +44,14 @@ class WristPath:
 
     def __init__(self, T_world: np.ndarray):
         self.current = self.target = T_world
-        self._expected: collections.deque[tuple[np.ndarray, np.ndarray, np.ndarray]] = collections.deque()
-        self._quats: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(path) → (path, its quaternions)
+        # what ``expect`` computed, one entry per step call to come: start, target, path (n, 4, 4), its quaternions
+        self._expected: collections.deque[_Expected] = collections.deque()
+        self._stepped: _Expected | None = None  # the entry whose path ``poses`` returned last
 
     def teleport(self, T_world: np.ndarray) -> None:
         self.current = self.target = T_world
         self._expected.clear()
-        self._quats.clear()
+        self._stepped = None
 
     def command(self, T_world: np.ndarray) -> None:
         self.target = T_world
@@ -57,40 +59,50 @@ class WristPath:
     def expect(self, targets_world: np.ndarray, n: int, quaternions: bool = False) -> None:
         """The targets (K, 4, 4) the next K commands will be, each followed by ``n`` physics steps: their paths (and,
         for an engine that takes rotations so, their quaternions: ``quaternions_of``) are computed now, in one
-        batch. A path is used only for the start, target and ``n`` it was computed for; any other is computed when
-        it is stepped, so a wrong guess costs time, never a different motion."""
+        batch. A path is used only for the start, target and ``n`` it was computed for, to the bit; any other is
+        computed when it is stepped, so a wrong guess costs time, never a different motion."""
         targets_world = np.asarray(targets_world, float)
         self._expected.clear()
-        self._quats.clear()
         if n < 1 or not len(targets_world):
             return
         starts = np.concatenate([self.current[None], targets_world[:-1]])
         paths = interpolate_pose_pairs(starts, targets_world, np.arange(1, n + 1) / n)
-        self._expected.extend(zip(starts, targets_world, paths, strict=True))
-        if quaternions:
-            quats = quats_wxyz(paths[:, :, :3, :3].reshape(-1, 3, 3)).reshape(len(paths), n, 4)
-            self._quats = {id(path): (path, q) for path, q in zip(paths, quats, strict=True)}
+        quats = quats_wxyz(paths[:, :, :3, :3].reshape(-1, 3, 3)).reshape(len(paths), n, 4) if quaternions else None
+        for k in range(len(paths)):
+            self._expected.append(_Expected(starts[k], targets_world[k], paths[k], None if quats is None else quats[k]))
 
     def quaternions_of(self, path_world: np.ndarray) -> np.ndarray:
-        """``quats_wxyz`` of a path's rotations (K, 4): computed with the path where ``expect`` computed it."""
-        kept = self._quats.pop(id(path_world), None)
-        if kept is not None and kept[0] is path_world:
-            return kept[1]
+        """``quats_wxyz`` of a path's rotations (K, 4): the ones ``expect`` computed where ``path_world`` is its."""
+        stepped = self._stepped
+        if stepped is not None and stepped.path is path_world and stepped.quats is not None:
+            return stepped.quats
         return quats_wxyz(path_world[:, :3, :3])
 
     def poses(self, n: int) -> np.ndarray | None:
         """The wrist pose for each of the next ``n`` physics steps, or None where it does not move."""
         expected = self._expected.popleft() if self._expected else None
+        self._stepped = None
         if n == 0 or np.array_equal(self.current, self.target):
             return None
-        if (
-            expected is not None
-            and len(expected[2]) == n
-            and np.array_equal(expected[0], self.current)
-            and np.array_equal(expected[1], self.target)
-        ):
-            path = expected[2]
+        if expected is not None and expected.fits(self.current, self.target, n):
+            self._stepped, path = expected, expected.path
         else:
             path = interpolate_poses(self.current, self.target, np.arange(1, n + 1) / n)
         self.current = self.target
         return path
+
+
+@dataclasses.dataclass(frozen=True)
+class _Expected:
+    start: np.ndarray
+    target: np.ndarray
+    path: np.ndarray
+    quats: np.ndarray | None
+
+    def fits(self, start: np.ndarray, target: np.ndarray, n: int) -> bool:
+        """Whether this is the path from ``start`` to ``target`` in ``n`` steps: the same poses, to the bit."""
+        return (
+            len(self.path) == n
+            and self.start.tobytes() == start.tobytes()
+            and self.target.tobytes() == target.tobytes()
+        )

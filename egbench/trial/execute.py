@@ -49,13 +49,20 @@ def _ramp(
             trace.maybe_record(phase)
         return
     if poses is not None:
-        scene.expect_palm_path(poses[:ticks], settings.control_dt)
+        tell_palm_path(scene, poses[:ticks], settings.control_dt)
     for k in range(ticks):
         scene.command(fixed[0] if poses is None else poses[k], fixed[1] if actuators is None else actuators[k])
         scene.step(settings.control_dt)
         trace.maybe_record(phase)
         if each_tick is not None:
             each_tick()
+
+
+def tell_palm_path(scene: Scene, T_palm_world: np.ndarray, seconds: float) -> None:
+    """``scene.expect_palm_path`` where the scene has it: a hint for speed, so a third-party scene may leave it out."""
+    expect = getattr(scene, "expect_palm_path", None)
+    if expect is not None:
+        expect(T_palm_world, seconds)
 
 
 def _fractions(duration: float, settings: ProtocolSettings) -> np.ndarray:
