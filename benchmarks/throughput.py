@@ -8,8 +8,10 @@ Each run is a fresh interpreter running ``run_suite`` into an empty directory, t
 its return (worker start-up included, interpreter start-up not). Printed per run: trials, successes, wall time,
 trials/s; per checkout and executor the 1→W scaling efficiency (trials/s with W workers / (W × with 1)); with
 ``--baseline`` the after/before ratio of trials/s and whether the two checkouts stored the same outcomes (with the
-number of successes of each, since an optimisation that changes outcomes must not lower the success rate).
-The load average is printed with every figure: on a shared machine, compare only figures of one invocation.
+number of successes of each, since an optimisation that changes outcomes must not lower the success rate), and
+when the first trial began and how long the run went on after the last result (start-up and shut-down, which
+weigh on a short run's scaling). The load average is printed with every figure: on a shared machine, compare
+only figures of one invocation.
 """
 
 from __future__ import annotations
@@ -33,8 +35,12 @@ from egbench.results.runner import run_suite
 from egbench.results.store import ResultStore
 suite, out, workers, executor = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 kwargs = {} if executor == "local" else {"executor": executor}
+arrived = []  # (seconds after t0 when the driver stored a result, that trial's seconds in its phases)
 t0, c0 = time.perf_counter(), time.process_time()
-summary = run_suite(load_suite(suite), out, workers=workers, record=False, **kwargs)
+summary = run_suite(
+    load_suite(suite), out, workers=workers, record=False,
+    on_result=lambda r: arrived.append((time.perf_counter() - t0, sum(r.timings_s.values()))), **kwargs
+)
 wall, cpu = time.perf_counter() - t0, time.process_time() - c0
 store = ResultStore(out, create=False)
 rows = list(store.rows())
@@ -45,8 +51,10 @@ phases = {}
 for r in rows:
     for k, v in json.loads(r["payload_json"]).get("timings_s", {}).items():
         phases[k] = phases.get(k, 0.0) + v
+first_start = min((t - p for t, p in arrived), default=0.0)  # when the first trial began, at the latest
+last_end = max((t for t, _ in arrived), default=wall)
 print(json.dumps({"wall": wall, "cpu": cpu, "ran": summary.ran, "ok": summary.succeeded, "errors": summary.errors,
-                  "outcomes": outcomes, "phases": phases}))
+                  "outcomes": outcomes, "phases": phases, "first_start": first_start, "last_end": last_end}))
 """
 
 
@@ -129,10 +137,18 @@ def main(argv: list[str] | None = None) -> int:
                         if workers == 1 and executor == "local"
                         else ""
                     )
+                    # where a short run loses to start-up and shut-down: before the first trial began (imports,
+                    # preparation, workers starting) and after the last result came in (the pool stopping)
+                    edges = (
+                        f"; first trial began {r['first_start']:.2f} s in, {r['wall'] - r['last_end']:.2f} s after "
+                        "the last result"
+                        if "first_start" in r
+                        else ""
+                    )
                     print(
                         f"{name:<8} {executor:<8} {workers:>7} {r['ran']:>6} {r['ok']:>4} {r['wall']:>8.1f} "
-                        f"{rate:>9.2f}  {load()}  [{shares}; {total / max(1, r['ran']):.2f} s/trial in phases{cpu}]"
-                        + (f"  ERRORS {r['errors']}" if r["errors"] else "")
+                        f"{rate:>9.2f}  {load()}  [{shares}; {total / max(1, r['ran']):.2f} s/trial in phases{cpu}"
+                        f"{edges}]" + (f"  ERRORS {r['errors']}" if r["errors"] else "")
                     )
     print()
     for name in checkouts:

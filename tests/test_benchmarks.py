@@ -93,7 +93,7 @@ def test_throughput():
     out = run_benchmark(
         "throughput.py", "--grippers", "parallel_jaw", "--objects", 1, "--trials-per-object", 1, "--workers", 1
     )
-    assert "trials/s" in out and "ERRORS" not in out
+    assert "trials/s" in out and "ERRORS" not in out and "first trial began" in out
 
 
 def test_propose_cpu():
