@@ -359,13 +359,13 @@ def test_a_wrist_path_told_its_targets_steps_the_paths_it_computed_for_them_and_
 
     def walk(path: WristPath, n: int, hint: np.ndarray | None) -> list[tuple[np.ndarray, np.ndarray, bool]]:
         if hint is not None:
-            path.expect(hint, 5, quaternions=True)
+            path.expect(hint, 5)
         steps = []
         for T in targets:
             path.command(T.copy())  # the same numbers in another array, as a command computes them
-            kept = path._expected[0].path if path._expected else None
             poses = path.poses(n)
-            steps.append((poses, path.quaternions_of(poses), poses is kept))
+            used = path._ramp is not None and np.shares_memory(poses, path._ramp)  # a path computed in advance
+            steps.append((poses, path.quaternions_of(poses), used))
         return steps
 
     alone = walk(WristPath(T0), 5, None)

@@ -645,7 +645,7 @@ def check_backend(
     on_fresh_scenes: dict[str, Callable[[], Any]] = {
         "determinism": lambda: check_determinism(simulator, gripper, **common),
         "order_independence": lambda: check_order_independence(simulator, gripper, **common),
-        "path_hint": lambda: check_path_hint(simulator, gripper, **{**common, "tolerance": 0.0}),
+        "path_hint": lambda: check_path_hint(simulator, gripper, arm=arm, camera=camera, seed=seed),  # to the bit
     }
     results: dict[str, Any] = {}
     if any(check in on_one_scene for check in checks):

@@ -29,9 +29,6 @@ class SceneKit(abc.ABC):
     """Base of the built-in backends' scenes (and of any third-party one that wants it)."""
 
     backend: ClassVar[str]  # the name ``info()`` reports
-    # whether the engine takes the wrist's rotation as a quaternion: a ramp's are then converted with its path, at
-    # once (WristPath.quaternions_of)
-    wrist_quaternions: ClassVar[bool] = False
 
     def __init__(self, gripper: Gripper, camera: dict[str, Any], timestep: float, arm: Arm | None = None):
         self.gripper, self.arm = gripper, arm
@@ -181,19 +178,22 @@ class SceneKit(abc.ABC):
         self.command(T_palm_world, actuators)
 
     def command(self, T_palm_world: np.ndarray, actuators: np.ndarray) -> None:
-        T_root = T_palm_world @ self.T_root_palm
         if self.arm is None:
-            self.wrist.command(T_root @ self.T_wrist_root)
+            self.wrist.command(self._floating_wrist(T_palm_world))
         else:
-            self.q_arm = self.arm.follow(T_root, self.q_arm)
+            self.q_arm = self.arm.follow(T_palm_world @ self.T_root_palm, self.q_arm)
         self._engine_command(self.gripper.joint_targets(actuators), self.q_arm)
+
+    def _floating_wrist(self, T_palm_world: np.ndarray) -> np.ndarray:
+        """Where the floating wrist constraint holds the hand for the palm at ``T_palm_world``."""
+        return (T_palm_world @ self.T_root_palm) @ self.T_wrist_root
 
     def expect_palm_path(self, T_palm_world: np.ndarray, seconds: float) -> None:
         """The palm poses (K, 4, 4) the next K commands will send, each followed by ``seconds`` of stepping: a
         floating wrist computes its paths between them now, at once (``WristPath.expect``). A hint for speed only."""
         if self.arm is None:
-            targets = [(T_palm @ self.T_root_palm) @ self.T_wrist_root for T_palm in T_palm_world]  # as command's
-            self.wrist.expect(np.array(targets), round(seconds / self.clock.timestep), self.wrist_quaternions)
+            targets = np.array([self._floating_wrist(T_palm) for T_palm in T_palm_world])
+            self.wrist.expect(targets, round(seconds / self.clock.timestep))
 
     def step(self, seconds: float) -> None:
         n = self.clock.advance(seconds)

@@ -44,9 +44,11 @@ class WristPath:
 
     def __init__(self, T_world: np.ndarray):
         self.current = self.target = T_world
-        # what ``expect`` computed, one entry per step call to come: start, target, path (n, 4, 4), its quaternions
+        # what ``expect`` computed, one entry per step call to come, and the ramp's paths (K, n, 4, 4) they index
         self._expected: collections.deque[_Expected] = collections.deque()
-        self._stepped: _Expected | None = None  # the entry whose path ``poses`` returned last
+        self._ramp: np.ndarray | None = None
+        self._ramp_quats: np.ndarray | None = None  # their quaternions (K, n, 4), once an engine asks for one
+        self._stepped: tuple[int, np.ndarray] | None = None  # the ramp index and path ``poses`` returned last
 
     def teleport(self, T_world: np.ndarray) -> None:
         self.current = self.target = T_world
@@ -56,27 +58,30 @@ class WristPath:
     def command(self, T_world: np.ndarray) -> None:
         self.target = T_world
 
-    def expect(self, targets_world: np.ndarray, n: int, quaternions: bool = False) -> None:
-        """The targets (K, 4, 4) the next K commands will be, each followed by ``n`` physics steps: their paths (and,
-        for an engine that takes rotations so, their quaternions: ``quaternions_of``) are computed now, in one
-        batch. A path is used only for the start, target and ``n`` it was computed for, to the bit; any other is
-        computed when it is stepped, so a wrong guess costs time, never a different motion."""
+    def expect(self, targets_world: np.ndarray, n: int) -> None:
+        """The targets (K, 4, 4) the next K commands will be, each followed by ``n`` physics steps: their paths are
+        computed now, in one batch (and their quaternions with the first an engine asks for: ``quaternions_of``). A
+        path is used only for the start, target and ``n`` it was computed for, to the bit; any other is computed
+        when it is stepped, so a wrong guess costs time, never a different motion."""
         targets_world = np.asarray(targets_world, float)
         self._expected.clear()
+        self._ramp = self._ramp_quats = None
         if n < 1 or not len(targets_world):
             return
         starts = np.concatenate([self.current[None], targets_world[:-1]])
-        paths = interpolate_pose_pairs(starts, targets_world, np.arange(1, n + 1) / n)
-        quats = quats_wxyz(paths[:, :, :3, :3].reshape(-1, 3, 3)).reshape(len(paths), n, 4) if quaternions else None
-        for k in range(len(paths)):
-            self._expected.append(_Expected(starts[k], targets_world[k], paths[k], None if quats is None else quats[k]))
+        self._ramp = interpolate_pose_pairs(starts, targets_world, np.arange(1, n + 1) / n)
+        self._expected.extend(_Expected(starts[k], targets_world[k], k) for k in range(len(targets_world)))
 
     def quaternions_of(self, path_world: np.ndarray) -> np.ndarray:
-        """``quats_wxyz`` of a path's rotations (K, 4): the ones ``expect`` computed where ``path_world`` is its."""
-        stepped = self._stepped
-        if stepped is not None and stepped.path is path_world and stepped.quats is not None:
-            return stepped.quats
-        return quats_wxyz(path_world[:, :3, :3])
+        """``quats_wxyz`` of a path's rotations (K, 4); for a path ``expect`` computed, converted with its whole
+        ramp's at once."""
+        stepped, ramp = self._stepped, self._ramp
+        if stepped is None or ramp is None or stepped[1] is not path_world:
+            return quats_wxyz(path_world[:, :3, :3])
+        if self._ramp_quats is None:
+            K, n = ramp.shape[:2]
+            self._ramp_quats = quats_wxyz(ramp[:, :, :3, :3].reshape(-1, 3, 3)).reshape(K, n, 4)
+        return self._ramp_quats[stepped[0]]
 
     def poses(self, n: int) -> np.ndarray | None:
         """The wrist pose for each of the next ``n`` physics steps, or None where it does not move."""
@@ -84,8 +89,9 @@ class WristPath:
         self._stepped = None
         if n == 0 or np.array_equal(self.current, self.target):
             return None
-        if expected is not None and expected.fits(self.current, self.target, n):
-            self._stepped, path = expected, expected.path
+        if expected is not None and self._ramp is not None and expected.fits(self.current, self.target, n, self._ramp):
+            path = self._ramp[expected.index]
+            self._stepped = expected.index, path
         else:
             path = interpolate_poses(self.current, self.target, np.arange(1, n + 1) / n)
         self.current = self.target
@@ -96,13 +102,10 @@ class WristPath:
 class _Expected:
     start: np.ndarray
     target: np.ndarray
-    path: np.ndarray
-    quats: np.ndarray | None
+    index: int  # of its path in the ramp
 
-    def fits(self, start: np.ndarray, target: np.ndarray, n: int) -> bool:
-        """Whether this is the path from ``start`` to ``target`` in ``n`` steps: the same poses, to the bit."""
+    def fits(self, start: np.ndarray, target: np.ndarray, n: int, ramp: np.ndarray) -> bool:
+        """Whether its path is the one from ``start`` to ``target`` in ``n`` steps: the same poses, to the bit."""
         return (
-            len(self.path) == n
-            and self.start.tobytes() == start.tobytes()
-            and self.target.tobytes() == target.tobytes()
+            ramp.shape[1] == n and self.start.tobytes() == start.tobytes() and self.target.tobytes() == target.tobytes()
         )

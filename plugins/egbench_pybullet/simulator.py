@@ -80,7 +80,6 @@ def _bullet_client(pybullet):
 
 class PybulletScene(SceneKit):
     backend = "pybullet"
-    wrist_quaternions = True
 
     def __init__(self, gripper: Gripper, camera: dict[str, Any], config: PybulletConfig, arm: Arm | None = None):
         super().__init__(gripper, camera, config.timestep, arm)

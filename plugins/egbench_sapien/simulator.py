@@ -48,7 +48,6 @@ class SapienSimulator:
 
 class SapienScene(SceneKit):
     backend = "sapien"
-    wrist_quaternions = True
 
     def __init__(self, gripper: Gripper, camera: dict[str, Any], config: SapienConfig, arm: Arm | None = None):
         super().__init__(gripper, camera, config.timestep, arm)
