@@ -271,6 +271,56 @@ def test_errors_are_their_own_column_and_results_and_compare_count_the_same_tria
     assert comparison.errors == {"mujoco": 1} and "| errors |  |  |  | 1 |" in to_markdown(comparison)
 
 
+def test_mcnemar_p_is_the_exact_binomial_test_of_the_discordant_pairs():
+    from scipy.stats import binomtest
+
+    from egbench.results.compare import mcnemar_p
+
+    assert mcnemar_p(0, 0) == 1.0
+    for only_a, only_b in [(0, 6), (1, 9), (9, 1), (3, 3), (7, 12), (23, 19), (0, 40)]:
+        expected = binomtest(only_a, only_a + only_b, 0.5).pvalue
+        assert mcnemar_p(only_a, only_b) == pytest.approx(expected, rel=1e-12), (only_a, only_b)
+
+
+def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_and_tests_their_difference(tmp_path):
+    """Two variants of one generator (their options differ), the same 20 trials each: the columns are the variants,
+    each trial of one paired with the same trial (object, index, gripper) of the other; of the 11 pairs that ended
+    differently, 10 only the first lifted and 1 only the second: McNemar's exact p = 2 · 12/2048."""
+    from egbench.config.suite import expand, load_suite
+    from egbench.registry import Registry
+    from egbench.results.store import ResultStore
+    from egbench.trial.types import TrialResult
+
+    generators = [{"name": "random", "options": {"top_k": 20}}, {"name": "random", "options": {"top_k": 5}}]
+    suite = write_suite(
+        tmp_path / "s.yaml", object_sets=[{"name": "primitives", "count": 10}], generators=generators, output="out"
+    )
+    specs = expand(load_suite(suite), Registry.default())
+    trials = sorted({(spec.object_name, spec.trial_index) for spec in specs})
+    assert len(specs) == 40 and len(trials) == 20
+    store = ResultStore(tmp_path / "out")
+    for spec in specs:
+        k = trials.index((spec.object_name, spec.trial_index))
+        lifted = k < 12 if spec.plugin_options["generator"]["top_k"] == 20 else k in (0, 1, 12)
+        failure = None if lifted else "slipped"
+        store.add(TrialResult(spec.trial_id, spec, lifted, failure, None, None, None, {}, None, {}, {}))
+    store.close()
+    out = egbench("compare", tmp_path / "out", "--by", "generator", "--markdown")
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    columns = {line.split(":")[0]: line for line in lines if line.startswith("random@")}
+    (first,) = (name for name, line in columns.items() if '"top_k": 20' in line)
+    (second,) = (name for name, line in columns.items() if '"top_k": 5' in line)
+    cells = {first: "60% (12/20)", second: "15% (3/20)"}
+    header = next(line for line in lines if line.startswith("| simulator | gripper | arm | ik_solver |"))
+    order = [c.strip() for c in header.strip("|").split("|")][4:]
+    assert sorted(order) == sorted(cells)
+    assert f"| mujoco | parallel_jaw | floating | analytic | {cells[order[0]]} | {cells[order[1]]} |" in lines
+    row = next(line for line in lines if line.startswith(f"| {order[0]} | {order[1]} |"))
+    only = (10, 1) if order[0] == first else (1, 10)
+    assert row == f"| {order[0]} | {order[1]} | 20 | 45% | {only[0]} | {only[1]} | 0.012 |", row
+
+
 @pytest.mark.parametrize("command", ["validate", "run"])
 def test_a_nan_urdf_is_refused_before_any_engine_loads_it(tmp_path, command):
     import shutil

@@ -217,12 +217,15 @@ def compare(
     ] = False,
     by: Annotated[
         str | None,
-        typer.Option(help="columns: 'simulator' or 'protocol' (default: protocol for one simulator and several)"),
+        typer.Option(
+            help="columns: 'simulator', 'protocol', 'generator' or 'ik_solver' (default: protocol for one simulator "
+            "and several)"
+        ),
     ] = None,
 ) -> None:
-    """Backends (or protocols) side by side: success per configuration, failures, paired outcomes and physics
-    settings."""
-    from egbench.results.compare import compare_backends, protocol_name, render_tables, to_markdown
+    """Backends (or protocols, generators, IK solvers) side by side: success per configuration, failures, paired
+    outcomes with a McNemar test of their difference, and physics settings."""
+    from egbench.results.compare import BY, compare_backends, protocol_name, render_tables, to_markdown
     from egbench.results.report import last_run_rows
     from egbench.results.store import ResultStore
 
@@ -234,8 +237,8 @@ def compare(
 
         protocols = {protocol_name(json.loads(r["spec_json"])) for r in rows}
         by = "protocol" if len({r["simulator"] for r in rows}) == 1 and len(protocols) > 1 else "simulator"
-    if by not in ("simulator", "protocol"):
-        raise typer.BadParameter(f"{by!r}: 'simulator' or 'protocol'", param_hint="--by")
+    if by not in BY:
+        raise typer.BadParameter(f"{by!r}: one of {', '.join(BY)}", param_hint="--by")
     comparison = compare_backends(rows, by=by)
     if markdown:
         typer.echo(to_markdown(comparison))

@@ -1,7 +1,12 @@
 """Backends side by side: success per configuration and simulator, the physics settings each result recorded, and
 how often the same trial (same seed: same object, pose, camera) ended the same way on two backends. With
 ``by="protocol"`` the columns are trial protocols instead (a list ``protocol:`` executes one plan under each, so the
-pairing is the same plan judged two ways)."""
+pairing is the same plan judged two ways); with ``by="generator"`` or ``by="ik_solver"`` the contact generators or IK
+solvers a suite lists (each with its options), the same trials planned by each.
+
+Every pair of columns is also tested for a difference: of the paired trials that ended differently, how many only
+the one and only the other lifted, and the exact two-sided McNemar p-value of that split (a binomial test on the
+discordant pairs), so that "B won 9 and lost 7 of the same trials" reads as the noise it is."""
 
 from __future__ import annotations
 
@@ -9,11 +14,14 @@ import collections
 import dataclasses
 import itertools
 import json
+import math
 from collections.abc import Iterable
 from typing import Any
 
 CONFIGURATION = ("gripper", "arm", "generator", "ik_solver")
 TRIAL = ("suite", "gripper", "arm", "generator", "ik_solver", "object_set", "object_name", "trial_index")
+BY = ("simulator", "protocol", "generator", "ik_solver")  # what the columns can be
+_COLUMN_NAME = {"simulator": "backend", "protocol": "protocol", "generator": "generator", "ik_solver": "IK solver"}
 # Per-result backend fields that are bookkeeping, not physics.
 _NOT_SETTINGS = {"backend", "object_friction"}
 
@@ -29,12 +37,15 @@ class BackendComparison:
     configs: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)  # config hash → what it holds
     by: str = "simulator"  # what the columns are: simulators (backends) or protocols
     protocol_column: bool = False  # by simulator, of a store holding several protocols: rows named by protocol too
+    # (column a, column b) → (trials only a lifted, trials only b lifted), of the pairs in ``agreement``
+    discordant: dict[tuple[str, str], tuple[int, int]] = dataclasses.field(default_factory=dict)
+    columns: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)  # name@hash column → its options
 
     @property
     def names(self) -> tuple[str, ...]:
         """The plugin names (and the protocol's) a row of the success table is keyed by."""
-        if self.by == "protocol":
-            return ("simulator", *CONFIGURATION)
+        if self.by != "simulator":
+            return _row_names(self.by)
         return (*CONFIGURATION, "protocol") if self.protocol_column else CONFIGURATION
 
     @property
@@ -56,6 +67,8 @@ class BackendComparison:
                     f"mixed configurations: {' × '.join(names)} in {len(hashes)} configurations "
                     f"({', '.join(hashes)}); they differ in {differences([self.configs[h] for h in hashes])}"
                 )
+        for column, options in self.columns.items():
+            lines.append(f"{column}: {json.dumps(options, sort_keys=True)}")
         if hidden:
             lines.append(
                 f"{hidden} stored trials of configurations the last run did not have are not shown (--all shows them)"
@@ -67,21 +80,40 @@ def protocol_name(spec: dict[str, Any]) -> str:
     return str(spec.get("protocol", {}).get("name", "efficientgrasp-v1"))
 
 
+def _row_names(by: str) -> tuple[str, ...]:
+    """What names a success row when the columns are ``by`` (not simulator): the simulator and the other plugins."""
+    return ("simulator", *(name for name in CONFIGURATION if name != by))
+
+
+def mcnemar_p(only_a: int, only_b: int) -> float:
+    """Exact two-sided McNemar p-value: the chance, were the two equally good, of a split of the discordant pairs
+    at least this uneven (twice the smaller binomial tail at p = 1/2, at most 1)."""
+    n = only_a + only_b
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(only_a, only_b) + 1)) / 2**n
+    return min(1.0, 2 * tail)
+
+
 def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> BackendComparison:
-    """Success per configuration and simulator (``by="protocol"``: per configuration, simulator included, and
-    protocol). The success rates count trials with an outcome, as ``egbench results`` does; trials that ended in an
-    error are counted apart."""
+    """Success per configuration and simulator (``by="protocol"``, ``"generator"``, ``"ik_solver"``: per
+    configuration, simulator included, and protocol, generator or IK solver). The success rates count trials with an
+    outcome, as ``egbench results`` does; trials that ended in an error are counted apart."""
     from egbench.results.report import config_hash, configuration, is_error
 
-    if by not in ("simulator", "protocol"):
-        raise ValueError(f"compare by {by!r}: 'simulator' or 'protocol'")
+    if by not in BY:
+        raise ValueError(f"compare by {by!r}: one of {', '.join(BY)}")
     rows = list(rows)
     specs = [json.loads(r["spec_json"]) for r in rows]
 
-    def column(r: dict[str, Any], spec: dict[str, Any]) -> tuple[str, str]:
+    def column_options(spec: dict[str, Any]) -> Any:
         if by == "protocol":
-            return protocol_name(spec), config_hash(spec.get("protocol", {}))
-        return r["simulator"], config_hash(spec.get("plugin_options", {}).get("simulator", {}))
+            return spec.get("protocol", {})
+        return spec.get("plugin_options", {}).get(by, {})
+
+    def column(r: dict[str, Any], spec: dict[str, Any]) -> tuple[str, str]:
+        name = protocol_name(spec) if by == "protocol" else r[by]
+        return name, config_hash(column_options(spec))
 
     sim_options = collections.defaultdict(set)
     for r, spec in zip(rows, specs, strict=True):
@@ -96,16 +128,19 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         if by == "simulator":
             return configuration(spec, simulator=False)
         config = configuration(spec)
-        config.pop("protocol")
+        config.pop(by)
         return config
 
-    keys = CONFIGURATION if by == "simulator" else ("simulator", *CONFIGURATION)
+    keys = CONFIGURATION if by == "simulator" else _row_names(by)
     protocol_column = by == "simulator" and len({protocol_name(spec) for spec in specs}) > 1
 
     def row_key(r: dict[str, Any], spec: dict[str, Any]) -> tuple[str, ...]:
         return (*(r[k] for k in keys), *([protocol_name(spec)] if protocol_column else []))
 
-    trial = TRIAL if by == "simulator" else ("simulator", *TRIAL)
+    # a trial is the same sample in every column: its coordinates but the column's own (the seed derives from the
+    # suite's seed, the object and the trial index alone, so each generator or IK solver sees the same placement)
+    trial = TRIAL if by == "simulator" else ("simulator", *(k for k in TRIAL if k != by))
+    columns: dict[str, dict[str, Any]] = {}
 
     success: dict[tuple[str, ...], dict[str, list[int]]] = collections.defaultdict(
         lambda: collections.defaultdict(lambda: [0, 0])
@@ -119,6 +154,8 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
     for r, spec in zip(rows, specs, strict=True):
         sim = label(r, spec)
         labels.add(sim)
+        if "@" in sim and by != "simulator":
+            columns[sim] = column_options(spec)
         config = config_of(spec)
         digest = config_hash(config)
         configs[digest] = config
@@ -136,10 +173,11 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
                 seen_settings[sim][key].add(str(value))
         outcome[(*(r[k] for k in trial), digest)][sim] = bool(r["success"])
     simulators = sorted(labels)
-    agreement = {}
+    agreement, discordant = {}, {}
     for a, b in itertools.combinations(simulators, 2):
         paired = [o for o in outcome.values() if a in o and b in o]
         agreement[(a, b)] = (sum(o[a] == o[b] for o in paired), len(paired))
+        discordant[(a, b)] = (sum(o[a] and not o[b] for o in paired), sum(o[b] and not o[a] for o in paired))
     return BackendComparison(
         simulators=simulators,
         success={key: {sim: (s, n) for sim, (s, n) in cells.items()} for key, cells in sorted(success.items())},
@@ -152,6 +190,8 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         configs=configs,
         by=by,
         protocol_column=protocol_column,
+        discordant=discordant,
+        columns=dict(sorted(columns.items())),
     )
 
 
@@ -189,9 +229,13 @@ def settings_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
 
 
 def agreement_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
-    rows = [[a, b, str(n), "-" if not n else f"{100 * same / n:.0f}%"] for (a, b), (same, n) in c.agreement.items()]
-    what = "backend" if c.by == "simulator" else "protocol"
-    return [what, what, "paired trials", "same outcome"], rows
+    rows = []
+    for (a, b), (same, n) in c.agreement.items():
+        only_a, only_b = c.discordant.get((a, b), (0, 0))
+        rate = "-" if not n else f"{100 * same / n:.0f}%"
+        rows.append([a, b, str(n), rate, str(only_a), str(only_b), f"{mcnemar_p(only_a, only_b):.2g}"])
+    what = _COLUMN_NAME[c.by]
+    return [what, what, "paired trials", "same outcome", "only the first lifted", "only the second", "p"], rows
 
 
 def failure_table_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
@@ -212,10 +256,11 @@ SECTIONS = (
 def _sections(c: BackendComparison):
     if c.by == "simulator":
         return SECTIONS
+    what = _COLUMN_NAME[c.by]
     return (
-        ("success rate per protocol", success_rows),
-        ("failures per protocol", failure_table_rows),
-        ("same plan, same outcome", agreement_rows),
+        (f"success rate per {what}", success_rows),
+        (f"failures per {what}", failure_table_rows),
+        ("same plan, same outcome" if c.by == "protocol" else "same trial, same outcome", agreement_rows),
     )
 
 
