@@ -5,7 +5,7 @@
 Three passes per trial, all in this process:
 
 1. **timed** — ``WorkerContext.run(spec, out_dir=None, record=False)``, the real code path. A handful of
-   single-call probes (scene.load_object, renderer creation, Renderer.update_scene/render, observe_points,
+   single-call probes (scene.load_object, the camera's binding to a new model, its render, observe_points,
    estimate_normals, farthest_point_sampling) split the phases further; they cost ~1 µs per call, a few
    calls per trial. One probe sits in the step loop: the time inside each ``mj_step`` call (two clock reads,
    under 1 µs a call), which splits execute into physics and the Python around it.
@@ -17,7 +17,8 @@ Three passes per trial, all in this process:
    depth + one segmentation render with a ``mujoco.Renderer`` at the camera resolution. The replay is
    bit-for-bit the trial's trajectory (checked), so contacts and solver work are the same.
 
-overhead ratio = egbench (settle + observe + execute) / bare (same steps + same two renders); goal ≤ 1.10.
+overhead ratio = egbench (settle + observe + execute) / bare (same steps + the same images); goal ≤ 1.10. egbench
+renders both images in one render (``egbench_mujoco.camera``), the bare script in ``mujoco.Renderer``'s two.
 propose and ik have no bare equivalent: they are the algorithm under test and are reported on their own.
 Run on demand, never in CI.
 """
@@ -51,6 +52,7 @@ from egbench.results.workers import WorkerContext
 from egbench.trial.judge import fingers_touching
 from egbench.trial.trace import Trace
 from egbench.trial.types import TrialResult, TrialSpec
+from egbench_mujoco.camera import DepthSegmentationCamera
 from egbench_mujoco.simulator import MujocoScene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,24 +88,15 @@ class Probes:
 
     @contextmanager
     def installed(self):
-        orig_load, orig_ensure, orig_observe = (
-            MujocoScene.load_object,
-            MujocoScene._ensure_renderer,
-            MujocoScene.observe_points,
-        )
+        orig_load, orig_observe = MujocoScene.load_object, MujocoScene.observe_points
         orig_step = MujocoScene._engine_step
-        orig_update, orig_render = mujoco.Renderer.update_scene, mujoco.Renderer.render
+        orig_bind, orig_render = DepthSegmentationCamera.bind, DepthSegmentationCamera.render
         orig_normals, orig_fps = egobserve.estimate_normals, egobserve.farthest_point_sampling
         probes = self
 
         def load_object(scene, asset):
             probes.rebuilt = asset is not scene.asset
             return probes.wrap("load_object", orig_load)(scene, asset)
-
-        def ensure_renderer(scene):
-            if scene._renderer is None:
-                return probes.wrap("renderer_create", orig_ensure)(scene)
-            return orig_ensure(scene)
 
         def observe_points(scene):
             points, eye = probes.wrap("observe_points", orig_observe)(scene)
@@ -117,18 +110,18 @@ class Probes:
             orig_step(scene, n)
             probes.s["mj_step_execute" if probes.observed else "mj_step_settle"] += time.perf_counter() - t0
 
-        MujocoScene.load_object, MujocoScene._ensure_renderer = load_object, ensure_renderer
+        MujocoScene.load_object = load_object
         MujocoScene.observe_points, MujocoScene._engine_step = observe_points, engine_step
-        mujoco.Renderer.update_scene = self.wrap("render", orig_update)
-        mujoco.Renderer.render = self.wrap("render", orig_render)
+        DepthSegmentationCamera.bind = self.wrap("renderer_create", orig_bind)
+        DepthSegmentationCamera.render = self.wrap("render", orig_render)
         egobserve.estimate_normals = self.wrap("normals", orig_normals)
         egobserve.farthest_point_sampling = self.wrap("fps", orig_fps)
         try:
             yield self
         finally:
-            MujocoScene.load_object, MujocoScene._ensure_renderer = orig_load, orig_ensure
+            MujocoScene.load_object = orig_load
             MujocoScene.observe_points, MujocoScene._engine_step = orig_observe, orig_step
-            mujoco.Renderer.update_scene, mujoco.Renderer.render = orig_update, orig_render
+            DepthSegmentationCamera.bind, DepthSegmentationCamera.render = orig_bind, orig_render
             egobserve.estimate_normals, egobserve.farthest_point_sampling = orig_normals, orig_fps
 
 
@@ -464,7 +457,7 @@ def main(argv: list[str] | None = None) -> int:
         bare_ms = (b["settle"] + b["observe"] + b["execute"]) * 1e3
         steps = b["settle_steps"] + b["execute_steps"]
         print(f"  {name:<22}{res.failure or 'success':<15}{steps:>7}{cells}  |{bare_ms:8.1f}")
-    print("  (* object changed: MjSpec recompiled in settle, renderer re-created in observe)")
+    print("  (* object changed: MjSpec recompiled in settle, the camera bound to the new model in observe)")
     print()
     print(f"mean per trial (ms)  {'egbench':>9} {'bare':>9} {'extra':>9}  {'ratio':>6}  share of egbench total")
     for p in PHASES:
@@ -488,7 +481,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"OVERHEAD RATIO  egbench(settle+observe+execute) / bare(same steps + renders) = {ratio:.2f}")
     print(f"                goal ≤ {GOAL:.2f}: {verdict} the goal")
     print(
-        f"                without the per-object model rebuild + renderer creation "
+        f"                without the per-object model rebuild + the camera's binding "
         f"({len(rebuilt)}/{n} trials): {ratio_steady:.2f}"
     )
     cloud_work = probe["observe_points"] - probe["renderer_create"] - probe["render"] + probe["normals"] + probe["fps"]
@@ -509,8 +502,8 @@ def main(argv: list[str] | None = None) -> int:
             probe["load_object"] - sum(r["probes"].s["load_object"] for r in rebuilt),
         ),
         ("settle: place, pose, speed checks (rest)", settle_other),
-        ("observe: renderer creation", probe["renderer_create"]),
-        ("observe: two renders, egbench minus bare", probe["render"] - bar["observe"]),
+        ("observe: the camera bound to a new model", probe["renderer_create"]),
+        ("observe: one render, egbench, minus bare's two", probe["render"] - bar["observe"]),
         ("observe: mask + back-projection", obs_post),
         ("observe: estimate_normals (k-d tree + PCA)", probe["normals"]),
         (f"observe: farthest_point_sampling (ran {fps_ran}/{n})", probe["fps"]),

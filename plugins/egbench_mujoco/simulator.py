@@ -17,6 +17,7 @@ from egbench.geometry import quat_wxyz
 from egbench.hands.arm import Arm
 from egbench.hands.gripper import Gripper
 from egbench.objects.asset import ObjectAsset
+from egbench_mujoco.camera import DepthSegmentationCamera
 from egbench_mujoco.gl import choose_gl_backend, render_fix
 from egbench_mujoco.model import HIDDEN_GROUP, MOUNTED, build_model
 
@@ -76,7 +77,7 @@ class MujocoScene(SceneKit):
         _route_warnings(mujoco)
         self._mj = mujoco
         self.config = config
-        self._renderer = None
+        self._camera_images = None  # a DepthSegmentationCamera, made at the first observation
         self._changed = False  # object dynamics changed since the model was built (egbench's external-force tests)
         self._build(None)
         self.park()
@@ -111,7 +112,8 @@ class MujocoScene(SceneKit):
             self._table_geom = m.geom("table").id
             self._obj_compiled = (float(m.body_mass[self._obj_body]), m.body_inertia[self._obj_body].copy())
         self._changed = False
-        self.close()
+        if self._camera_images is not None:
+            self._camera_images.release()  # bound to the old model; the GL context is kept for the new one
 
     # --- engine calls ---------------------------------------------------------------------------------------
     def _engine_load_object(self, asset: ObjectAsset) -> None:
@@ -190,28 +192,21 @@ class MujocoScene(SceneKit):
                 self._mj.mj_contactForce(m, d, i, wrench)
                 yield link, float(c.dist), abs(float(wrench[0]))
 
-    def _ensure_renderer(self):
-        if self._renderer is None:
-            self._render_option = self._mj.MjvOption()
-            self._render_option.geomgroup[HIDDEN_GROUP] = 0
-            try:
-                self._renderer = self._mj.Renderer(
-                    self.model, height=self.camera.height, width=self.camera.width, max_geom=_max_geom(self.model)
-                )
-            except Exception as exc:
-                raise SimulatorUnavailableError(f"mujoco: cannot render off-screen ({exc}); {render_fix()}") from exc
-        return self._renderer
+    def _ensure_camera(self) -> DepthSegmentationCamera:
+        """The observing camera's renderer, bound to the current model."""
+        try:
+            if self._camera_images is None:
+                self._render_option = self._mj.MjvOption()
+                self._render_option.geomgroup[HIDDEN_GROUP] = 0
+                self._camera_images = DepthSegmentationCamera(self._mj, self.camera.width, self.camera.height)
+            if not self._camera_images.bound:
+                self._camera_images.bind(self.model, "observer", _max_geom(self.model))
+        except Exception as exc:
+            raise SimulatorUnavailableError(f"mujoco: cannot render off-screen ({exc}); {render_fix()}") from exc
+        return self._camera_images
 
     def _engine_render_points(self) -> np.ndarray:
-        r = self._ensure_renderer()
-        r.enable_depth_rendering()
-        r.update_scene(self.data, camera="observer", scene_option=self._render_option)
-        depth = r.render().copy()
-        r.disable_depth_rendering()
-        r.enable_segmentation_rendering()
-        r.update_scene(self.data, camera="observer", scene_option=self._render_option)
-        seg = r.render()
-        r.disable_segmentation_rendering()
+        depth, seg = self._ensure_camera().render(self.data, self._render_option)
         mask = (seg[..., 0] == self._obj_visual) & (seg[..., 1] == int(self._mj.mjtObj.mjOBJ_GEOM))
         return self.camera.to_world(self.camera.back_project(depth, mask))
 
@@ -245,6 +240,6 @@ class MujocoScene(SceneKit):
         }
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        if self._camera_images is not None:
+            self._camera_images.close()
+            self._camera_images = None
