@@ -309,8 +309,8 @@ def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_an
     assert out.returncode == 0, out.stderr
     lines = out.stdout.splitlines()
     columns = {line.split(":")[0]: line for line in lines if line.startswith("random@")}
-    (first,) = (name for name, line in columns.items() if '"top_k": 20' in line)
-    (second,) = (name for name, line in columns.items() if '"top_k": 5' in line)
+    (first,) = (name for name, line in columns.items() if line.endswith(": top_k=20"))
+    (second,) = (name for name, line in columns.items() if line.endswith(": top_k=5"))
     cells = {first: "60% (12/20)", second: "15% (3/20)"}
     header = next(line for line in lines if line.startswith("| simulator | gripper | arm | ik_solver |"))
     order = [c.strip() for c in header.strip("|").split("|")][4:]

@@ -67,8 +67,8 @@ class BackendComparison:
                     f"mixed configurations: {' × '.join(names)} in {len(hashes)} configurations "
                     f"({', '.join(hashes)}); they differ in {differences([self.configs[h] for h in hashes])}"
                 )
-        for column, options in self.columns.items():
-            lines.append(f"{column}: {json.dumps(options, sort_keys=True)}")
+        for column, differing in _column_differences(self.columns).items():
+            lines.append(f"{column}: {differing}")
         if hidden:
             lines.append(
                 f"{hidden} stored trials of configurations the last run did not have are not shown (--all shows them)"
@@ -83,6 +83,23 @@ def protocol_name(spec: dict[str, Any]) -> str:
 def _row_names(by: str) -> tuple[str, ...]:
     """What names a success row when the columns are ``by`` (not simulator): the simulator and the other plugins."""
     return ("simulator", *(name for name in CONFIGURATION if name != by))
+
+
+def _column_differences(columns: dict[str, dict[str, Any]]) -> dict[str, str]:
+    """Per ``name@hash`` column, the options in which it differs from the other columns of its name (``-``: not
+    set), e.g. ``rank=epsilon``: what tells two variants of one plugin or protocol apart."""
+    from egbench.results.report import flatten
+
+    by_name: dict[str, list[str]] = collections.defaultdict(list)
+    for column in columns:
+        by_name[column.split("@")[0]].append(column)
+    out = {}
+    for group in by_name.values():
+        flats = {column: flatten(columns[column]) for column in group}
+        keys = sorted({k for f in flats.values() for k in f if len({g.get(k, "-") for g in flats.values()}) > 1})
+        for column in group:
+            out[column] = ", ".join(f"{k}={flats[column].get(k, '-')}" for k in keys) or "(no difference)"
+    return out
 
 
 def mcnemar_p(only_a: int, only_b: int) -> float:

@@ -137,18 +137,19 @@ def summarise(rows: Iterable[dict[str, Any]]) -> list[GroupSummary]:
     return sorted(out, key=lambda s: (s.key, s.protocol, s.config))
 
 
-def _flat(value: Any, prefix: str = "") -> dict[str, Any]:
+def flatten(value: Any, prefix: str = "") -> dict[str, Any]:
+    """Nested settings as ``{dotted key: JSON text of its value}``."""
     if isinstance(value, dict):
         out: dict[str, Any] = {}
         for k, v in value.items():
-            out.update(_flat(v, f"{prefix}.{k}" if prefix else str(k)))
+            out.update(flatten(v, f"{prefix}.{k}" if prefix else str(k)))
         return out
     return {prefix: json.dumps(value)}
 
 
 def differences(configurations: list[dict[str, Any]], limit: int = 3) -> str:
     """The settings in which configurations differ, e.g. ``protocol.hold_s (1.0, 5.0)``."""
-    flats = [_flat(c) for c in configurations]
+    flats = [flatten(c) for c in configurations]
     keys = sorted({k for f in flats for k in f if len({g.get(k, "-") for g in flats}) > 1})
     parts = [f"{k} ({', '.join(sorted({str(g.get(k, '-')) for g in flats}))})" for k in keys[:limit]]
     return "; ".join(parts) + (f"; and {len(keys) - limit} more" if len(keys) > limit else "")
