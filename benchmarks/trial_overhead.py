@@ -14,11 +14,11 @@ Three passes per trial, all in this process:
    timed trial (same outcome, same step count); it is never timed.
 3. **bare** — the capture replayed on the same compiled ``scene.model`` with a fresh MjData: the same
    mj_step calls (same ``nstep`` each, same controls, state set only where egbench teleported it) and one
-   depth + one segmentation render with a ``mujoco.Renderer`` at the camera resolution. The replay is
-   bit-for-bit the trial's trajectory (checked), so contacts and solver work are the same.
+   render at the camera resolution read as depth and segmentation (a GL context and render context made
+   outside the timing). The replay is bit-for-bit the trial's trajectory (checked), so contacts and solver work
+   are the same.
 
-overhead ratio = egbench (settle + observe + execute) / bare (same steps + the same images); goal ≤ 1.10. egbench
-renders both images in one render (``egbench_mujoco.camera``), the bare script in ``mujoco.Renderer``'s two.
+overhead ratio = egbench (settle + observe + execute) / bare (same steps + the same images); goal ≤ 1.10.
 propose and ik have no bare equivalent: they are the algorithm under test and are reported on their own.
 Run on demand, never in CI.
 """
@@ -195,31 +195,51 @@ def capture_trial(ctx: WorkerContext, scene: MujocoScene, spec: TrialSpec) -> tu
 
 # --- pass 3: the bare script --------------------------------------------------------------------------------
 class Bare:
-    """Plain mujoco: one MjData and one Renderer per compiled model, replaying a Capture."""
+    """Plain mujoco: one MjData and one render context per compiled model (one GL context, made outside any timing),
+    replaying a Capture. Its observation is one render read as depth and segmentation, the least plain MuJoCo does
+    for the two images: the depth buffer turned into metres, the segmentation colours into geom ids."""
 
     def __init__(self, width: int, height: int):
         self.width, self.height = width, height
-        self.model = self.data = self.renderer = None
+        self.model = self.data = self.context = None
+        self.gl = mujoco.GLContext(width, height)
+        self.rect = mujoco.MjrRect(0, 0, width, height)
+        self.rgb = np.empty((height, width, 3), np.uint8)
+        self.depth = np.empty((height, width), np.float32)
 
     def use(self, model) -> None:
         if model is self.model:
             return
         self.close()
         self.model, self.data = model, mujoco.MjData(model)
-        self.renderer = mujoco.Renderer(model, height=self.height, width=self.width)
-        self._render()  # warm the GL context and upload the meshes, outside any timing
+        self.gl.make_current()
+        self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_50.value)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self.context)
+        self.context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
+        self.scene = mujoco.MjvScene(model, maxgeom=max(1000, 4 * model.ngeom))
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self.camera.fixedcamid = model.camera("observer").id
+        self.option = mujoco.MjvOption()
+        self._render()  # upload the meshes, outside any timing
 
     def _render(self) -> tuple[np.ndarray, np.ndarray]:
-        r = self.renderer
-        r.enable_depth_rendering()
-        r.update_scene(self.data, camera="observer")
-        depth = r.render()
-        r.disable_depth_rendering()
-        r.enable_segmentation_rendering()
-        r.update_scene(self.data, camera="observer")
-        seg = r.render()
-        r.disable_segmentation_rendering()
-        return depth, seg
+        m, scene = self.model, self.scene
+        mujoco.mjv_updateScene(m, self.data, self.option, None, self.camera, mujoco.mjtCatBit.mjCAT_ALL.value, scene)
+        scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = True
+        mujoco.mjr_render(self.rect, scene, self.context)
+        mujoco.mjr_readPixels(self.rgb, self.depth, self.rect, self.context)
+        far, near = np.float32(m.vis.map.zfar * m.stat.extent), np.float32(m.vis.map.znear * m.stat.extent)
+        c = np.float32(-0.5) * (-(far + near) / (far - near)) - np.float32(0.5)
+        d = np.float32(-0.5) * (-(np.float32(2) * far * near) / (far - near))
+        depth = (d / (self.depth.astype(np.float64) + c)).astype(np.float32)[::-1]
+        rgb = self.rgb.astype(np.uint32)
+        segment = rgb[..., 0] + (rgb[..., 1] << 8) + (rgb[..., 2] << 16)
+        lookup = np.full((scene.ngeom + 1, 2), -1, np.int32)
+        for geom in scene.geoms[: scene.ngeom]:
+            if geom.segid != -1:
+                lookup[geom.segid + 1] = (geom.objid, geom.objtype)
+        return depth, lookup[segment][::-1]
 
     def _steps(self, cap: Capture, start: int, stop: int) -> None:
         m, d = self.model, self.data
@@ -262,9 +282,10 @@ class Bare:
         }
 
     def close(self) -> None:
-        if self.renderer is not None:
-            self.renderer.close()
-        self.model = self.data = self.renderer = None
+        if self.context is not None:
+            self.gl.make_current()
+            self.context.free()
+        self.model = self.data = self.context = None
 
 
 # --- per-tick costs of the _drive loop, measured in isolation -----------------------------------------------
@@ -503,7 +524,7 @@ def main(argv: list[str] | None = None) -> int:
         ),
         ("settle: place, pose, speed checks (rest)", settle_other),
         ("observe: the camera bound to a new model", probe["renderer_create"]),
-        ("observe: one render, egbench, minus bare's two", probe["render"] - bar["observe"]),
+        ("observe: the render, egbench minus bare", probe["render"] - bar["observe"]),
         ("observe: mask + back-projection", obs_post),
         ("observe: estimate_normals (k-d tree + PCA)", probe["normals"]),
         (f"observe: farthest_point_sampling (ran {fps_ran}/{n})", probe["fps"]),

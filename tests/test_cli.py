@@ -282,10 +282,15 @@ def test_mcnemar_p_is_the_exact_binomial_test_of_the_discordant_pairs():
         assert mcnemar_p(only_a, only_b) == pytest.approx(expected, rel=1e-12), (only_a, only_b)
 
 
-def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_and_tests_their_difference(tmp_path):
+@pytest.mark.parametrize("protocols", [["efficientgrasp-v2"], ["efficientgrasp-v2", "dro-force-v1"]])
+def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_and_tests_their_difference(
+    tmp_path, protocols
+):
     """Two variants of one generator (their options differ), the same 20 trials each: the columns are the variants,
     each trial of one paired with the same trial (object, index, gripper) of the other; of the 11 pairs that ended
-    differently, 10 only the first lifted and 1 only the second: McNemar's exact p = 2 · 12/2048."""
+    differently, 10 only the first lifted and 1 only the second: McNemar's exact p = 2 · 12/2048. Under a list of
+    protocols (one plan judged by each: pairs of two protocols are not independent) the rows are named by protocol
+    and each protocol's pairs are tested apart."""
     from egbench.config.suite import expand, load_suite
     from egbench.registry import Registry
     from egbench.results.store import ResultStore
@@ -293,11 +298,15 @@ def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_an
 
     generators = [{"name": "random", "options": {"top_k": 20}}, {"name": "random", "options": {"top_k": 5}}]
     suite = write_suite(
-        tmp_path / "s.yaml", object_sets=[{"name": "primitives", "count": 10}], generators=generators, output="out"
+        tmp_path / "s.yaml",
+        object_sets=[{"name": "primitives", "count": 10}],
+        generators=generators,
+        output="out",
+        protocol=protocols if len(protocols) > 1 else protocols[0],
     )
     specs = expand(load_suite(suite), Registry.default())
     trials = sorted({(spec.object_name, spec.trial_index) for spec in specs})
-    assert len(specs) == 40 and len(trials) == 20
+    assert len(specs) == 40 * len(protocols) and len(trials) == 20
     store = ResultStore(tmp_path / "out")
     for spec in specs:
         k = trials.index((spec.object_name, spec.trial_index))
@@ -313,12 +322,19 @@ def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_an
     (second,) = (name for name, line in columns.items() if line.endswith(": top_k=5"))
     cells = {first: "60% (12/20)", second: "15% (3/20)"}
     header = next(line for line in lines if line.startswith("| simulator | gripper | arm | ik_solver |"))
-    order = [c.strip() for c in header.strip("|").split("|")][4:]
+    names = [c.strip() for c in header.strip("|").split("|")]
+    split = len(protocols) > 1
+    assert ("protocol" in names) == split and (not split or names[4] == "protocol")
+    assert "config" not in names
+    order = names[5:] if split else names[4:]
     assert sorted(order) == sorted(cells)
-    assert f"| mujoco | parallel_jaw | floating | analytic | {cells[order[0]]} | {cells[order[1]]} |" in lines
-    row = next(line for line in lines if line.startswith(f"| {order[0]} | {order[1]} |"))
-    only = (10, 1) if order[0] == first else (1, 10)
-    assert row == f"| {order[0]} | {order[1]} | 20 | 45% | {only[0]} | {only[1]} | 0.012 |", row
+    for protocol in protocols:
+        named = f" {protocol} |" if split else ""
+        row = f"| mujoco | parallel_jaw | floating | analytic |{named} {cells[order[0]]} | {cells[order[1]]} |"
+        assert row in lines, (row, lines)
+        only = (10, 1) if order[0] == first else (1, 10)
+        pair = f"| {order[0]} | {order[1]} |{named} 20 | 45% | {only[0]} | {only[1]} | 0.012 |"
+        assert pair in lines, (pair, lines)
 
 
 @pytest.mark.parametrize("command", ["validate", "run"])

@@ -36,17 +36,20 @@ class BackendComparison:
     errors: dict[str, int] = dataclasses.field(default_factory=dict)  # simulator → trials that ended in an error
     configs: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)  # config hash → what it holds
     by: str = "simulator"  # what the columns are: simulators (backends) or protocols
-    protocol_column: bool = False  # by simulator, of a store holding several protocols: rows named by protocol too
+    protocol_column: bool = False  # not by protocol, of a store holding several protocols: rows named by protocol too
     # (column a, column b) → (trials only a lifted, trials only b lifted), of the pairs in ``agreement``
     discordant: dict[tuple[str, str], tuple[int, int]] = dataclasses.field(default_factory=dict)
+    # (column a, column b, protocol) → (same outcome, paired, only a lifted, only b lifted), split by protocol where
+    # the store holds several (protocol None otherwise): a protocol list executes one plan under each protocol, so
+    # the pairs of two protocols are not independent samples and are tested apart
+    paired: dict[tuple[str, str, str | None], tuple[int, int, int, int]] = dataclasses.field(default_factory=dict)
     columns: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)  # name@hash column → its options
 
     @property
     def names(self) -> tuple[str, ...]:
         """The plugin names (and the protocol's) a row of the success table is keyed by."""
-        if self.by != "simulator":
-            return _row_names(self.by)
-        return (*CONFIGURATION, "protocol") if self.protocol_column else CONFIGURATION
+        names = CONFIGURATION if self.by == "simulator" else _row_names(self.by)
+        return (*names, "protocol") if self.protocol_column else names
 
     @property
     def mixed(self) -> bool:
@@ -149,7 +152,7 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         return config
 
     keys = CONFIGURATION if by == "simulator" else _row_names(by)
-    protocol_column = by == "simulator" and len({protocol_name(spec) for spec in specs}) > 1
+    protocol_column = by != "protocol" and len({protocol_name(spec) for spec in specs}) > 1
 
     def row_key(r: dict[str, Any], spec: dict[str, Any]) -> tuple[str, ...]:
         return (*(r[k] for k in keys), *([protocol_name(spec)] if protocol_column else []))
@@ -164,6 +167,7 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
     )
     seen_settings: dict[str, dict[str, set[str]]] = collections.defaultdict(lambda: collections.defaultdict(set))
     outcome: dict[tuple, dict[str, bool]] = collections.defaultdict(dict)
+    protocol_of: dict[tuple, str | None] = {}
     failures: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
     errors: dict[str, int] = collections.Counter()
     configs: dict[str, dict[str, Any]] = {}
@@ -188,13 +192,22 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         for key, value in backend.items():
             if key not in _NOT_SETTINGS:
                 seen_settings[sim][key].add(str(value))
-        outcome[(*(r[k] for k in trial), digest)][sim] = bool(r["success"])
+        key = (*(r[k] for k in trial), digest)
+        outcome[key][sim] = bool(r["success"])
+        protocol_of[key] = protocol_name(spec) if protocol_column else None
     simulators = sorted(labels)
-    agreement, discordant = {}, {}
+    agreement, discordant, paired = {}, {}, {}
     for a, b in itertools.combinations(simulators, 2):
-        paired = [o for o in outcome.values() if a in o and b in o]
-        agreement[(a, b)] = (sum(o[a] == o[b] for o in paired), len(paired))
-        discordant[(a, b)] = (sum(o[a] and not o[b] for o in paired), sum(o[b] and not o[a] for o in paired))
+        both = {key: o for key, o in outcome.items() if a in o and b in o}
+        agreement[(a, b)] = (sum(o[a] == o[b] for o in both.values()), len(both))
+        discordant[(a, b)] = (
+            sum(o[a] and not o[b] for o in both.values()),
+            sum(o[b] and not o[a] for o in both.values()),
+        )
+        for protocol in sorted({protocol_of[key] for key in both}, key=str):
+            group = [o for key, o in both.items() if protocol_of[key] == protocol]
+            only_a, only_b = sum(o[a] and not o[b] for o in group), sum(o[b] and not o[a] for o in group)
+            paired[(a, b, protocol)] = (sum(o[a] == o[b] for o in group), len(group), only_a, only_b)
     return BackendComparison(
         simulators=simulators,
         success={key: {sim: (s, n) for sim, (s, n) in cells.items()} for key, cells in sorted(success.items())},
@@ -208,6 +221,7 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         by=by,
         protocol_column=protocol_column,
         discordant=discordant,
+        paired=paired,
         columns=dict(sorted(columns.items())),
     )
 
@@ -247,12 +261,14 @@ def settings_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
 
 def agreement_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:
     rows = []
-    for (a, b), (same, n) in c.agreement.items():
-        only_a, only_b = c.discordant.get((a, b), (0, 0))
+    for (a, b, protocol), (same, n, only_a, only_b) in c.paired.items():
         rate = "-" if not n else f"{100 * same / n:.0f}%"
-        rows.append([a, b, str(n), rate, str(only_a), str(only_b), f"{mcnemar_p(only_a, only_b):.2g}"])
+        split = [str(protocol)] if c.protocol_column else []
+        rows.append([a, b, *split, str(n), rate, str(only_a), str(only_b), f"{mcnemar_p(only_a, only_b):.2g}"])
     what = _COLUMN_NAME[c.by]
-    return [what, what, "paired trials", "same outcome", "only the first lifted", "only the second", "p"], rows
+    split = ["protocol"] if c.protocol_column else []
+    header = [what, what, *split, "paired trials", "same outcome", "only the first lifted", "only the second", "p"]
+    return header, rows
 
 
 def failure_table_rows(c: BackendComparison) -> tuple[list[str], list[list[str]]]:

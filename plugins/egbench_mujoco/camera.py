@@ -17,8 +17,9 @@ import numpy as np
 
 
 class DepthSegmentationCamera:
-    """Depth (metres along the view axis, float32) and each pixel's (object id, object type) of one fixed camera,
-    for any model of the same image size. ``bind`` a model before rendering it; ``close`` frees the GL context."""
+    """Depth (metres along the view axis, float32) and each pixel's (object id, object type) of one fixed
+    perspective camera, for any model of the same image size. ``bind`` a model before rendering it; ``close``
+    frees the GL context."""
 
     def __init__(self, mujoco: Any, width: int, height: int):
         self._mj = mujoco
@@ -38,34 +39,38 @@ class DepthSegmentationCamera:
         self._depth = np.empty((height, width), dtype=np.float32)
 
     def bind(self, model: Any, camera: str, max_geom: int) -> None:
-        """Render ``model`` from now on, from its fixed camera named ``camera``."""
+        """Render ``model`` from now on, from its fixed perspective camera named ``camera``. Checked before anything
+        changes: a refused model leaves the camera as it was."""
         mj = self._mj
         if self.width > model.vis.global_.offwidth or self.height > model.vis.global_.offheight:
             raise ValueError(
                 f"a {self.width}x{self.height} image exceeds the model's off-screen buffer "
                 f"({model.vis.global_.offwidth}x{model.vis.global_.offheight})"
             )
+        camera_id = mj.mj_name2id(model, mj.mjtObj.mjOBJ_CAMERA.value, camera)
+        if camera_id < 0:
+            raise ValueError(f"the model has no camera {camera!r}")
+        if model.cam_projection[camera_id] != mj.mjtProjection.mjPROJ_PERSPECTIVE:
+            raise ValueError(f"camera {camera!r} is orthographic: its depth is not a perspective projection's")
         self.release()
         self._make_current()
-        self._context = mj.MjrContext(model, mj.mjtFontScale.mjFONTSCALE_50.value)
-        mj.mjr_setBuffer(mj.mjtFramebuffer.mjFB_OFFSCREEN.value, self._context)
-        self._context.readDepthMap = mj.mjtDepthMap.mjDEPTH_ZEROFAR
-        self._scene = mj.MjvScene(model=model, maxgeom=max_geom)
+        context = mj.MjrContext(model, mj.mjtFontScale.mjFONTSCALE_50.value)
+        mj.mjr_setBuffer(mj.mjtFramebuffer.mjFB_OFFSCREEN.value, context)
+        context.readDepthMap = mj.mjtDepthMap.mjDEPTH_ZEROFAR
+        scene = mj.MjvScene(model=model, maxgeom=max_geom)
         self._camera.type = mj.mjtCamera.mjCAMERA_FIXED
-        self._camera.fixedcamid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_CAMERA.value, camera)
-        if self._camera.fixedcamid < 0:
-            raise ValueError(f"the model has no camera {camera!r}")
-        self._model = model
+        self._camera.fixedcamid = camera_id
+        self._context, self._scene, self._model = context, scene, model
 
     @property
     def bound(self) -> bool:
-        return self._context is not None
+        return self._model is not None
 
     def render(self, data: Any, option: Any) -> tuple[np.ndarray, np.ndarray]:
         """(depth (H, W) float32 m, ids (H, W, 2) int32: object id and ``mjtObj`` type, −1 where no object is) of
         ``data`` as the bound model's camera sees it, ``option`` choosing the geom groups."""
         mj, scene = self._mj, self._scene
-        if scene is None:
+        if self._model is None:
             raise RuntimeError("render before bind")
         mj.mjv_updateScene(self._model, data, option, None, self._camera, mj.mjtCatBit.mjCAT_ALL.value, scene)
         scene.flags[mj.mjtRndFlag.mjRND_SEGMENT] = True
@@ -106,10 +111,10 @@ class DepthSegmentationCamera:
 
     def release(self) -> None:
         """Free what belongs to the bound model (its textures and meshes on the GPU); the GL context stays."""
-        if self._context is not None:
+        context, self._context, self._scene, self._model = self._context, None, None, None
+        if context is not None:
             self._make_current()
-            self._context.free()
-        self._context = self._scene = self._model = None
+            context.free()
 
     def close(self) -> None:
         self.release()

@@ -83,6 +83,8 @@ class MujocoScene(SceneKit):
         self.park()
 
     def _build(self, asset: ObjectAsset | None) -> None:
+        if self._camera_images is not None:
+            self._camera_images.release()  # bound to the old model; the GL context is kept for the new one
         g, p = self.gripper, "" if self.arm is None else MOUNTED
         self.model = m = build_model(self._mj, g, self.camera, self.config, self.arm, asset)
         self.data = self._mj.MjData(m)
@@ -112,8 +114,6 @@ class MujocoScene(SceneKit):
             self._table_geom = m.geom("table").id
             self._obj_compiled = (float(m.body_mass[self._obj_body]), m.body_inertia[self._obj_body].copy())
         self._changed = False
-        if self._camera_images is not None:
-            self._camera_images.release()  # bound to the old model; the GL context is kept for the new one
 
     # --- engine calls ---------------------------------------------------------------------------------------
     def _engine_load_object(self, asset: ObjectAsset) -> None:
