@@ -282,6 +282,50 @@ def test_mcnemar_p_is_the_exact_binomial_test_of_the_discordant_pairs():
         assert mcnemar_p(only_a, only_b) == pytest.approx(expected, rel=1e-12), (only_a, only_b)
 
 
+def _two_variant_store(directory, protocols=("efficientgrasp-v2",), seed=7):
+    """A store of two ``random`` variants (``top_k`` 20 and 5) on the same 20 trials (10 primitives × 2), stored, not
+    run: of the 20 pairs, 10 only the first variant lifted, 1 only the second and 2 both. → (directory, the
+    variants' column names by top_k)."""
+    from egbench.config.suite import expand, load_suite
+    from egbench.registry import Registry
+    from egbench.results.store import ResultStore
+    from egbench.trial.types import TrialResult
+
+    directory.mkdir(parents=True, exist_ok=True)
+    generators = [{"name": "random", "options": {"top_k": 20}}, {"name": "random", "options": {"top_k": 5}}]
+    suite = write_suite(
+        directory / "s.yaml",
+        name=f"pairs{seed}",
+        seed=seed,
+        object_sets=[{"name": "primitives", "count": 10}],
+        generators=generators,
+        output="out",
+        protocol=list(protocols) if len(protocols) > 1 else protocols[0],
+    )
+    specs = expand(load_suite(suite), Registry.default())
+    trials = sorted({(spec.object_name, spec.trial_index) for spec in specs})
+    assert len(specs) == 40 * len(protocols) and len(trials) == 20
+    store = ResultStore(directory / "out")
+    for spec in specs:
+        k = trials.index((spec.object_name, spec.trial_index))
+        lifted = k < 12 if spec.plugin_options["generator"]["top_k"] == 20 else k in (0, 1, 12)
+        failure = None if lifted else "slipped"
+        store.add(TrialResult(spec.trial_id, spec, lifted, failure, None, None, None, {}, None, {}, {}))
+    store.close()
+    return directory / "out"
+
+
+def _compare_lines(*dirs):
+    out = egbench("compare", *dirs, "--by", "generator", "--markdown")
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    columns = {line.split(":")[0]: line for line in lines if line.startswith("random@")}
+    (first,) = (name for name, line in columns.items() if line.endswith(": top_k=20"))
+    (second,) = (name for name, line in columns.items() if line.endswith(": top_k=5"))
+    header = next(line for line in lines if line.startswith("| simulator | gripper | arm | ik_solver |"))
+    return lines, first, second, [c.strip() for c in header.strip("|").split("|")]
+
+
 @pytest.mark.parametrize("protocols", [["efficientgrasp-v2"], ["efficientgrasp-v2", "dro-force-v1"]])
 def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_and_tests_their_difference(
     tmp_path, protocols
@@ -291,38 +335,8 @@ def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_an
     differently, 10 only the first lifted and 1 only the second: McNemar's exact p = 2 · 12/2048. Under a list of
     protocols (one plan judged by each: pairs of two protocols are not independent) the rows are named by protocol
     and each protocol's pairs are tested apart."""
-    from egbench.config.suite import expand, load_suite
-    from egbench.registry import Registry
-    from egbench.results.store import ResultStore
-    from egbench.trial.types import TrialResult
-
-    generators = [{"name": "random", "options": {"top_k": 20}}, {"name": "random", "options": {"top_k": 5}}]
-    suite = write_suite(
-        tmp_path / "s.yaml",
-        object_sets=[{"name": "primitives", "count": 10}],
-        generators=generators,
-        output="out",
-        protocol=protocols if len(protocols) > 1 else protocols[0],
-    )
-    specs = expand(load_suite(suite), Registry.default())
-    trials = sorted({(spec.object_name, spec.trial_index) for spec in specs})
-    assert len(specs) == 40 * len(protocols) and len(trials) == 20
-    store = ResultStore(tmp_path / "out")
-    for spec in specs:
-        k = trials.index((spec.object_name, spec.trial_index))
-        lifted = k < 12 if spec.plugin_options["generator"]["top_k"] == 20 else k in (0, 1, 12)
-        failure = None if lifted else "slipped"
-        store.add(TrialResult(spec.trial_id, spec, lifted, failure, None, None, None, {}, None, {}, {}))
-    store.close()
-    out = egbench("compare", tmp_path / "out", "--by", "generator", "--markdown")
-    assert out.returncode == 0, out.stderr
-    lines = out.stdout.splitlines()
-    columns = {line.split(":")[0]: line for line in lines if line.startswith("random@")}
-    (first,) = (name for name, line in columns.items() if line.endswith(": top_k=20"))
-    (second,) = (name for name, line in columns.items() if line.endswith(": top_k=5"))
+    lines, first, second, names = _compare_lines(_two_variant_store(tmp_path, tuple(protocols)))
     cells = {first: "60% (12/20)", second: "15% (3/20)"}
-    header = next(line for line in lines if line.startswith("| simulator | gripper | arm | ik_solver |"))
-    names = [c.strip() for c in header.strip("|").split("|")]
     split = len(protocols) > 1
     assert ("protocol" in names) == split and (not split or names[4] == "protocol")
     assert "config" not in names
@@ -335,6 +349,25 @@ def test_compare_by_generator_pairs_the_same_trials_of_two_generator_variants_an
         only = (10, 1) if order[0] == first else (1, 10)
         pair = f"| {order[0]} | {order[1]} |{named} 20 | 45% | {only[0]} | {only[1]} | 0.012 |"
         assert pair in lines, (pair, lines)
+
+
+def test_compare_pools_runs_of_one_suite_at_two_seeds_and_refuses_the_same_run_twice(tmp_path):
+    """Two runs of the same two variants at two seeds: their trials are pooled (each paired within its run, one
+    success row for both), 40 pairs, 20 only the first variant lifted and 2 only the second: p = 2 · 254/2^22. The
+    same run given twice is refused in one line, not counted twice."""
+    from egbench.results.compare import mcnemar_p
+
+    a = _two_variant_store(tmp_path / "a", seed=7)
+    b = _two_variant_store(tmp_path / "b", seed=8)
+    lines, first, second, names = _compare_lines(a, b)
+    order = names[4:]
+    cells = {first: "60% (24/40)", second: "15% (6/40)"}
+    assert f"| mujoco | parallel_jaw | floating | analytic | {cells[order[0]]} | {cells[order[1]]} |" in lines
+    only = (20, 2) if order[0] == first else (2, 20)
+    assert f"{mcnemar_p(*only):.2g}" == "0.00012"
+    assert f"| {order[0]} | {order[1]} | 40 | 45% | {only[0]} | {only[1]} | 0.00012 |" in lines, lines
+    out = egbench("compare", a, a, "--by", "generator")
+    _one_line_error(out, f"{a}: trial ", f"is stored in {a} too")
 
 
 @pytest.mark.parametrize("command", ["validate", "run"])

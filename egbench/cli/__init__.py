@@ -210,7 +210,14 @@ def results(
 
 @app.command()
 def compare(
-    out: Annotated[Path, typer.Argument(help="output directory of a run over several simulators")],
+    outs: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="DIR...",
+            help="output directory of a run over several simulators (or protocols, generators, IK solvers); several "
+            "are pooled, e.g. one suite run at several seeds: each trial is paired within its own run",
+        ),
+    ],
     markdown: Annotated[bool, typer.Option(help="print Markdown tables")] = False,
     all_: Annotated[
         bool, typer.Option("--all", help="also trials of configurations the suite last run into DIR did not have")
@@ -225,13 +232,25 @@ def compare(
 ) -> None:
     """Backends (or protocols, generators, IK solvers) side by side: success per configuration, failures, paired
     outcomes with a McNemar test of their difference, and physics settings."""
+    from egbench.errors import StoreError
     from egbench.results.compare import BY, compare_backends, protocol_name, render_tables, to_markdown
     from egbench.results.report import last_run_rows
     from egbench.results.store import ResultStore
 
-    store = ResultStore(out, create=False)
-    rows, hidden = last_run_rows(store.rows(), {} if all_ else store.meta())
-    store.close()
+    rows, hidden, where = [], 0, {}
+    for out in outs:
+        store = ResultStore(out, create=False)
+        kept, left_out = last_run_rows(store.rows(), {} if all_ else store.meta())
+        store.close()
+        for r in kept:
+            if r["trial_id"] in where:
+                raise StoreError(
+                    f"{out}: trial {r['trial_id']} is stored in {where[r['trial_id']]} too; pool runs of different "
+                    "trials (another suite name or seed)"
+                )
+            where[r["trial_id"]] = out
+        rows += kept
+        hidden += left_out
     if by is None:
         import json
 
