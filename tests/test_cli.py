@@ -271,17 +271,6 @@ def test_errors_are_their_own_column_and_results_and_compare_count_the_same_tria
     assert comparison.errors == {"mujoco": 1} and "| errors |  |  |  | 1 |" in to_markdown(comparison)
 
 
-def test_mcnemar_p_is_the_exact_binomial_test_of_the_discordant_pairs():
-    from scipy.stats import binomtest
-
-    from egbench.results.compare import mcnemar_p
-
-    assert mcnemar_p(0, 0) == 1.0
-    for only_a, only_b in [(0, 6), (1, 9), (9, 1), (3, 3), (7, 12), (23, 19), (0, 40)]:
-        expected = binomtest(only_a, only_a + only_b, 0.5).pvalue
-        assert mcnemar_p(only_a, only_b) == pytest.approx(expected, rel=1e-12), (only_a, only_b)
-
-
 def _two_variant_store(directory, protocols=("efficientgrasp-v2",), seed=7):
     """A store of two ``random`` variants (``top_k`` 20 and 5) on the same 20 trials (10 primitives × 2), stored, not
     run: of the 20 pairs, 10 only the first variant lifted, 1 only the second and 2 both. → (directory, the

@@ -14,7 +14,6 @@ import collections
 import dataclasses
 import itertools
 import json
-import math
 from collections.abc import Iterable
 from typing import Any
 
@@ -31,19 +30,25 @@ class BackendComparison:
     simulators: list[str]  # column labels: the simulator's name, ``name@hash`` where it ran with several options
     success: dict[tuple[str, ...], dict[str, tuple[int, int]]]  # configuration → simulator → (successes, trials)
     settings: dict[str, dict[str, Any]]  # simulator → physics settings (values seen; several joined by " | ")
-    agreement: dict[tuple[str, str], tuple[int, int]]  # (sim a, sim b) → (same outcome, paired trials)
     failures: dict[str, collections.Counter]  # simulator → failure reason counts (errors included, by their type)
     errors: dict[str, int] = dataclasses.field(default_factory=dict)  # simulator → trials that ended in an error
     configs: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)  # config hash → what it holds
     by: str = "simulator"  # what the columns are: simulators (backends) or protocols
     protocol_column: bool = False  # not by protocol, of a store holding several protocols: rows named by protocol too
-    # (column a, column b) → (trials only a lifted, trials only b lifted), of the pairs in ``agreement``
-    discordant: dict[tuple[str, str], tuple[int, int]] = dataclasses.field(default_factory=dict)
     # (column a, column b, protocol) → (same outcome, paired, only a lifted, only b lifted), split by protocol where
     # the store holds several (protocol None otherwise): a protocol list executes one plan under each protocol, so
     # the pairs of two protocols are not independent samples and are tested apart
     paired: dict[tuple[str, str, str | None], tuple[int, int, int, int]] = dataclasses.field(default_factory=dict)
     columns: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)  # name@hash column → its options
+
+    @property
+    def agreement(self) -> dict[tuple[str, str], tuple[int, int]]:
+        """(column a, column b) → (same outcome, paired trials), over every protocol's pairs."""
+        pooled: dict[tuple[str, str], tuple[int, int]] = {}
+        for (a, b, _), (same, n, _, _) in self.paired.items():
+            before = pooled.get((a, b), (0, 0))
+            pooled[(a, b)] = (before[0] + same, before[1] + n)
+        return pooled
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -106,13 +111,12 @@ def _column_differences(columns: dict[str, dict[str, Any]]) -> dict[str, str]:
 
 
 def mcnemar_p(only_a: int, only_b: int) -> float:
-    """Exact two-sided McNemar p-value: the chance, were the two equally good, of a split of the discordant pairs
-    at least this uneven (twice the smaller binomial tail at p = 1/2, at most 1)."""
-    n = only_a + only_b
-    if n == 0:
+    """Exact two-sided McNemar p-value: the binomial test at 1/2 of the discordant pairs (1 when there are none)."""
+    if only_a + only_b == 0:
         return 1.0
-    tail = sum(math.comb(n, i) for i in range(min(only_a, only_b) + 1)) / 2**n
-    return min(1.0, 2 * tail)
+    from scipy.stats import binomtest
+
+    return float(binomtest(only_a, only_a + only_b, 0.5).pvalue)
 
 
 def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> BackendComparison:
@@ -196,14 +200,9 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         outcome[key][sim] = bool(r["success"])
         protocol_of[key] = protocol_name(spec) if protocol_column else None
     simulators = sorted(labels)
-    agreement, discordant, paired = {}, {}, {}
+    paired = {}
     for a, b in itertools.combinations(simulators, 2):
         both = {key: o for key, o in outcome.items() if a in o and b in o}
-        agreement[(a, b)] = (sum(o[a] == o[b] for o in both.values()), len(both))
-        discordant[(a, b)] = (
-            sum(o[a] and not o[b] for o in both.values()),
-            sum(o[b] and not o[a] for o in both.values()),
-        )
         for protocol in sorted({protocol_of[key] for key in both}, key=str):
             group = [o for key, o in both.items() if protocol_of[key] == protocol]
             only_a, only_b = sum(o[a] and not o[b] for o in group), sum(o[b] and not o[a] for o in group)
@@ -214,13 +213,11 @@ def compare_backends(rows: Iterable[dict[str, Any]], by: str = "simulator") -> B
         settings={
             sim: {k: " | ".join(sorted(v)) for k, v in sorted(fields.items())} for sim, fields in seen_settings.items()
         },
-        agreement=agreement,
         failures=dict(failures),
         errors=dict(errors),
         configs=configs,
         by=by,
         protocol_column=protocol_column,
-        discordant=discordant,
         paired=paired,
         columns=dict(sorted(columns.items())),
     )
