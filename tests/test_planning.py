@@ -321,3 +321,28 @@ def test_the_kept_hand_geometry_of_workspace_rows_is_what_computing_it_afresh_gi
         afresh = _hand_palm(gripper, index.actuators[rows])
         for k, f in zip(kept, afresh, strict=True):
             np.testing.assert_array_equal(k, f)
+
+
+@pytest.mark.parametrize("name", ["robotiq_3f", "kinova_kg3"])
+def test_batched_plans_of_random_sets_are_the_default_plans_where_fingers_sit_at_their_stops(name):
+    """Random contact sets on a sphere: many of their optima hold a finger at a joint stop. The batched
+    Levenberg-Marquardt holds such a variable at its bound (an active set), so it reaches the sets the default's
+    scipy ``trf`` reaches, with the same fingertips to 0.1 mm; projected steps alone stalled short of the bounded
+    minimum (Robotiq: 2 of 24 sets judged otherwise, fingertips up to 3 mm off)."""
+    from egbench_analytic.solver import AnalyticConfig, AnalyticIKSolver
+
+    gripper = _gripper(name)
+    cloud, _ = _sphere_cloud(0.035)
+    sets = _random_sets(gripper, cloud, 24)
+    default = list(AnalyticIKSolver().solve_many(gripper, sets, cloud))
+    batched = list(AnalyticIKSolver(AnalyticConfig(batched=True)).solve_many(gripper, sets, cloud))
+    assert [p.reachable for p in batched] == [p.reachable for p in default]
+    assert sum(p.reachable for p in default) >= 4
+
+    def tips_world(plan):
+        tips_palm = gripper.fingertips_palm(plan.actuators[None])[0]
+        return tips_palm @ plan.T_palm_world[:3, :3].T + plan.T_palm_world[:3, 3]
+
+    for a, b in zip(default, batched, strict=True):
+        if a.reachable:
+            assert np.linalg.norm(tips_world(a) - tips_world(b), axis=1).max() < 1e-4

@@ -104,8 +104,8 @@ class PlanSettings(Versioned):
     batched: bool = Field(
         False,
         description="plan every attempted contact set at once: all their candidates refined together by one "
-        "batched Levenberg-Marquardt (batched_least_squares) instead of one scipy solve each; several times "
-        "faster, and its plans differ slightly from the default's",
+        "batched Levenberg-Marquardt (batched_least_squares) instead of one scipy solve each; about twice as "
+        "fast, and it plans nearly always the default's set, with the same fingertips to a fraction of a mm",
     )
 
     def palm_point_for(self, gripper: Gripper) -> str:
@@ -114,12 +114,18 @@ class PlanSettings(Versioned):
 
 
 def batched_least_squares(
-    residuals, X0: np.ndarray, lower: np.ndarray, upper: np.ndarray, iterations: int = 40
+    residuals, X0: np.ndarray, lower: np.ndarray, upper: np.ndarray, iterations: int = 60
 ) -> np.ndarray:
     """K bounded least-squares problems solved together by Levenberg-Marquardt with projected steps:
     ``residuals(X (M, P), problem (M,)) -> (M, R)`` evaluates rows of any problems at once, so one iteration of all
     K problems (a forward-difference Jacobian and a trial step) costs two batched evaluations, not K × (P + 2).
-    Bounds ``lower``/``upper`` are (K, P) or (P,). Deterministic; → (K, P)."""
+    Bounds ``lower``/``upper`` are (K, P) or (P,). Deterministic; → (K, P).
+
+    A variable at a bound that the gradient pushes outwards is held there for the step (an active set): a step
+    solved with it free is mostly its own push into the bound, which the projection then cuts off, so the other
+    variables barely move and the damping climbs until the solve gives up short of the bounded minimum. Many IK
+    optima have a finger at a joint stop; held, the step is the free variables' own, as scipy's ``trf`` (the
+    default IK) takes them."""
     K, P = X0.shape
     lower, upper = np.broadcast_to(lower, (K, P)), np.broadcast_to(upper, (K, P))
     X = np.clip(X0, lower, upper)
@@ -139,6 +145,10 @@ def batched_least_squares(
         J = (Fp - F[a][:, None, :]) / h[:, :, None]  # (k, P, R): row p is ∂F/∂x_p
         A = np.einsum("kpr,kqr->kpq", J, J)
         g = np.einsum("kpr,kr->kp", J, F[a])
+        held = ((x <= lower[a]) & (g > 0)) | ((x >= upper[a]) & (g < 0))  # descent (−g) points out of the box
+        free = ~held
+        A = np.where(free[:, :, None] & free[:, None, :], A, held[:, :, None] * eye)  # held rows: step = 0
+        g = np.where(held, 0.0, g)
         damping = lam[a][:, None] * np.maximum(np.diagonal(A, axis1=1, axis2=2), 1e-12)
         step = -np.linalg.solve(A + damping[:, :, None] * eye, g[:, :, None])[..., 0]
         x_new = np.clip(x + step, lower[a], upper[a])

@@ -16,6 +16,10 @@ from egbench.hands.gripper import Gripper
 from egbench.hands.workspace import workspace_index
 from egbench.interfaces import ContactSet, GraspPlan, ObjectCloud
 
+# Levenberg-Marquardt iterations of a batched refinement: on 120 recorded plan calls (YCB, 3 hands) 60 chose the
+# default IK's set in 119 and reached as many sets (106), 40 in 117 (104); 100 changed nothing more.
+BATCHED_ITERATIONS = 60
+
 
 class AnalyticConfig(PlanSettings):
     pass
@@ -81,7 +85,7 @@ class AnalyticIKSolver:
 
         x0 = np.concatenate([Rotation.from_matrix(T0s[:, :3, :3]).as_rotvec(), T0s[:, :3, 3], a0s], axis=1)
         big = np.full(6, np.inf)
-        x = batched_least_squares(residuals, x0, np.r_[-big, lo], np.r_[big, hi])
+        x = batched_least_squares(residuals, x0, np.r_[-big, lo], np.r_[big, hi], iterations=BATCHED_ITERATIONS)
         T = np.tile(np.eye(4), (len(x), 1, 1))
         T[:, :3, :3] = Rotation.from_rotvec(x[:, :3]).as_matrix()
         T[:, :3, 3] = x[:, 3:6]
