@@ -3,6 +3,7 @@ optionally side by side with another checkout of egbench (the same suite, the sa
 
     python benchmarks/throughput.py [--simulator mujoco] [--workers 1 2] [--executor local ray]
                                     [--objects 3] [--trials-per-object 2] [--baseline DIR]
+                                    [--ik-options JSON] [--baseline-ik-options JSON] [--batched-ik]
 
 Each run is a fresh interpreter running ``run_suite`` into an empty directory, timed from before ``run_suite`` to
 its return (worker start-up included, interpreter start-up not). Printed per run: trials, successes, wall time,
@@ -17,6 +18,7 @@ only figures of one invocation.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import tempfile
@@ -81,6 +83,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--baseline-batched-ik", action="store_true", help="the baseline's analytic IK with batched: true as well"
     )
+    parser.add_argument(
+        "--ik-options", type=json.loads, help="this checkout's analytic IK options as JSON: '{\"batched\": false}'"
+    )
+    parser.add_argument("--baseline-ik-options", type=json.loads, help="the baseline's, the same way")
     args = parser.parse_args(argv)
 
     suite = {
@@ -97,21 +103,20 @@ def main(argv: list[str] | None = None) -> int:
         "trials_per_object": args.trials_per_object,
         "protocol": "efficientgrasp-v2",
     }
-    if args.batched_ik:
-        print("after: the analytic IK with batched: true")
-    if args.baseline_batched_ik:
-        print("before: the analytic IK with batched: true")
+    options = {
+        "after": {"batched": True} if args.batched_ik else args.ik_options,
+        "before": {"batched": True} if args.baseline_batched_ik else args.baseline_ik_options,
+    }
+    for name, given in options.items():
+        if given is not None:
+            print(f"{name}: the analytic IK with {json.dumps(given)}")
     checkouts = {"after": ROOT} if args.baseline is None else {"before": args.baseline.resolve(), "after": ROOT}
     results: dict[tuple[str, str, int], dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
         paths = {}
         for name in checkouts:
             paths[name] = Path(tmp) / f"{name}.yaml"
-            ik = (
-                {"name": "analytic", "options": {"batched": True}}
-                if (args.batched_ik and name == "after") or (args.baseline_batched_ik and name == "before")
-                else "analytic"
-            )
+            ik = "analytic" if options[name] is None else {"name": "analytic", "options": options[name]}
             paths[name].write_text(yaml.safe_dump({**suite, "ik_solvers": [ik]}, sort_keys=False))
         print(
             f"suite: {args.simulator}, {', '.join(args.grippers)}, random + analytic, efficientgrasp-v2, "

@@ -29,7 +29,7 @@ def closing_targets(
 ) -> np.ndarray:
     """Targets a little past the plan, away from the open configuration, so the fingers squeeze."""
     squeeze = np.array([a.squeeze for a in spec.actuators])
-    direction = np.sign(actuators - open_actuators)
+    direction = _away_from_open(spec, open_actuators, actuators)
     lo, hi = actuator_ranges.T
     return np.clip(actuators + squeeze * direction, lo, hi)
 
@@ -41,6 +41,19 @@ def grip_offsets(spec: GripperSpec) -> np.ndarray:
 
 
 def closing_directions(spec: GripperSpec, open_actuators: np.ndarray, actuators: np.ndarray) -> np.ndarray:
-    """+1/-1 for actuators that close from open towards the plan, 0 for preshape actuators and those planned open."""
+    """+1/-1 for actuators that close from open towards the plan, 0 for preshape actuators and for those planned
+    open where open lies inside their range (no side to close to)."""
     preshape = np.array([a.preshape for a in spec.actuators])
-    return np.where(preshape, 0.0, np.sign(actuators - open_actuators))
+    return np.where(preshape, 0.0, _away_from_open(spec, open_actuators, actuators))
+
+
+def _away_from_open(spec: GripperSpec, open_actuators: np.ndarray, actuators: np.ndarray) -> np.ndarray:
+    """The sign of the way from open to the plan per actuator; planned exactly at an open stop (a range end), the
+    way into the range: the finger's contact is planned there, so it closes onto it. A solver that holds a bound
+    exactly (the batched IK) plans such fingers as often as one that stays strictly inside (scipy's ``trf``),
+    whose plans sit a hair past the stop and so close."""
+    sign = np.sign(actuators - open_actuators)
+    lo = np.array([a.range[0] for a in spec.actuators])
+    hi = np.array([a.range[1] for a in spec.actuators])
+    at_stop = (sign == 0) & ((open_actuators <= lo) | (open_actuators >= hi))
+    return np.where(at_stop, np.where(open_actuators <= lo, 1.0, -1.0), sign)
