@@ -1,5 +1,6 @@
-"""The analytic IK's batched planning (``batched: true``): one Levenberg-Marquardt over every candidate of every
-attempted set reaches what the one-solve-per-candidate default reaches, on real gripper kinematics and meshes."""
+"""The analytic IK's batched planning (``batched: true``, the default): one Levenberg-Marquardt over every candidate
+of every attempted set reaches what one scipy solve per candidate (``batched: false``) reaches, on real gripper
+kinematics and meshes."""
 
 import functools
 import math
@@ -61,7 +62,7 @@ def test_batched_plans_reach_what_one_by_one_plans_reach(name):
         lat, yaw = np.deg2rad(latitude), np.deg2rad(turn + np.arange(n) * 360 / n)
         normals = np.stack([np.cos(lat) * np.cos(yaw), np.cos(lat) * np.sin(yaw), np.full(n, np.sin(lat))], axis=1)
         sets.append(ContactSet(apply(T, 0.035 * normals), normals, 1.0))
-    one_by_one = list(AnalyticIKSolver().solve_many(gripper, sets, cloud))
+    one_by_one = list(AnalyticIKSolver(AnalyticConfig(batched=False)).solve_many(gripper, sets, cloud))
     batched = list(AnalyticIKSolver(AnalyticConfig(batched=True)).solve_many(gripper, sets, cloud))
     assert [p.reachable for p in batched] == [p.reachable for p in one_by_one]
     assert any(p.reachable for p in batched)
@@ -70,11 +71,16 @@ def test_batched_plans_reach_what_one_by_one_plans_reach(name):
             assert b.residual_per_finger.max() <= a.residual_per_finger.max() + 1e-3
 
 
-def test_batched_is_left_out_of_the_dump_while_off_so_trial_ids_stay():
+def test_the_analytic_ik_batches_by_default_and_its_trial_ids_say_which_refinement_planned():
+    """The analytic IK's default is the batched refinement; ``batched`` is always in its dump, so a trial id stored
+    while scipy's refinement was the default (no ``batched`` in the spec) names no batched trial. The planner
+    settings the other solvers and the labels share still leave it out while off."""
+    from egbench.grasp.planning import PlanSettings
     from egbench_analytic.solver import AnalyticConfig
 
-    assert "batched" not in AnalyticConfig().model_dump()
-    assert AnalyticConfig(batched=True).model_dump()["batched"] is True
+    assert AnalyticConfig().batched is True and AnalyticConfig().model_dump()["batched"] is True
+    assert AnalyticConfig(batched=False).model_dump()["batched"] is False
+    assert "batched" not in PlanSettings().model_dump()
 
 
 @pytest.mark.parametrize("name", ["barrett_bh8_280", "four_finger"])
@@ -334,8 +340,8 @@ def test_batched_plans_of_random_sets_are_the_default_plans_where_fingers_sit_at
     gripper = _gripper(name)
     cloud, _ = _sphere_cloud(0.035)
     sets = _random_sets(gripper, cloud, 24)
-    default = list(AnalyticIKSolver().solve_many(gripper, sets, cloud))
-    batched = list(AnalyticIKSolver(AnalyticConfig(batched=True)).solve_many(gripper, sets, cloud))
+    default = list(AnalyticIKSolver(AnalyticConfig(batched=False)).solve_many(gripper, sets, cloud))
+    batched = list(AnalyticIKSolver().solve_many(gripper, sets, cloud))
     assert [p.reachable for p in batched] == [p.reachable for p in default]
     assert sum(p.reachable for p in default) >= 4
 

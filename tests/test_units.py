@@ -72,11 +72,27 @@ def test_judge_caps_min_fingers_at_the_hands_fingers(jaw):
 def test_closing_targets_go_past_the_plan_away_from_open_and_stay_in_range(jaw, barrett):
     np.testing.assert_allclose(jaw.closing_targets(np.array([0.02])), [0.03])  # +squeeze, away from open 0
     np.testing.assert_allclose(jaw.closing_targets(np.array([0.04])), [0.045])  # clipped to the range
-    np.testing.assert_allclose(jaw.closing_targets(np.array([0.0])), [0.0])  # planned open: no direction
+    # planned exactly at its open stop (a range end): its contact is planned there, so it closes into the range
+    np.testing.assert_allclose(jaw.closing_targets(np.array([0.0])), [0.01])
     planned = np.array([1.0, 1.0, 0.1, 2.4])  # f2 planned below its open 0.3: closes the other way
     np.testing.assert_allclose(barrett.closing_targets(planned), [1.0, 1.25, 0.0, 2.443])
     batch = np.array([[0.01], [0.02]])
     np.testing.assert_allclose(jaw.closing_targets(batch), [[0.02], [0.03]])
+
+
+def test_closing_directions_close_a_finger_planned_at_its_open_stop_and_no_other_planned_open(jaw, barrett):
+    """The until-contact closing moves an actuator its way: towards the plan, away from open. One planned exactly
+    at open closes into its range where open is a range end (the batched IK holds such bounds exactly); where open
+    lies inside the range (Barrett's f2, open 0.3 of [0, 2.44]) there is no side to close to; a preshape never
+    closes."""
+    np.testing.assert_array_equal(jaw.closing_directions(np.array([0.0])), [1.0])
+    np.testing.assert_array_equal(jaw.closing_directions(np.array([0.02])), [1.0])
+    lo, hi = barrett.actuator_ranges.T
+    assert lo[2] < barrett.open_actuators[2] < hi[2]
+    planned = barrett.open_actuators.copy()
+    np.testing.assert_array_equal(barrett.closing_directions(planned)[[0, 2]], [0.0, 0.0])
+    planned[2] = 0.1  # below its open: closes the other way
+    assert barrett.closing_directions(planned)[2] == -1.0
 
 
 def test_pregrasp_actuators_open_by_the_margin_at_most_to_open(jaw, barrett):

@@ -6,8 +6,10 @@ the per-finger residual; past ``tolerance`` it is marked unreachable.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import ClassVar
 
 import numpy as np
+from pydantic import Field
 from scipy.spatial.transform import Rotation
 
 from egbench.geometry import make_transform, rotvec_matrices
@@ -17,12 +19,21 @@ from egbench.hands.workspace import workspace_index
 from egbench.interfaces import ContactSet, GraspPlan, ObjectCloud
 
 # Levenberg-Marquardt iterations of a batched refinement: on 120 recorded plan calls (YCB, 3 hands) 60 chose the
-# default IK's set in 119 and reached as many sets (106), 40 in 117 (104); 100 changed nothing more.
+# scipy refinement's set in 119 and reached as many sets (106), 40 in 117 (104); 100 changed nothing more.
 BATCHED_ITERATIONS = 60
 
 
 class AnalyticConfig(PlanSettings):
-    pass
+    # The batched refinement is the default since it plans the sets the scipy one plans, about twice as fast (see
+    # ``PlanSettings.batched``). ``batched`` is always in the dump, so a trial id says which refinement planned it:
+    # trials stored while scipy's was the default (no ``batched`` in their spec) are other trials, never reused.
+    ADDED: ClassVar[tuple[str, ...]] = tuple(name for name in PlanSettings.ADDED if name != "batched")
+    batched: bool = Field(
+        True,
+        description="plan every attempted contact set at once, all their candidates refined together by one "
+        "batched Levenberg-Marquardt (egbench.grasp.planning.batched_least_squares); false: one scipy least-squares "
+        "solve per candidate, as before December 2026 (about half as fast; nearly always the same plans)",
+    )
 
 
 class AnalyticIKSolver:
