@@ -1,11 +1,13 @@
 """Planning rate: contact sets planned per second (the analytic IK: alignment, refinement, judging), one process,
-one BLAS thread, for the default one-solve-per-candidate IK and the faster options side by side.
+one BLAS thread, for the analytic IK's refinements and finger assignments side by side.
 
     python benchmarks/planning_rate.py [--grippers barrett_bh8_280 parallel_jaw four_finger] [--views 4] [--sets 16]
-                                       [--modes default batched matching batched+matching]
+                                       [--modes scipy batched matching batched+matching]
 
-Modes: ``default``; ``batched`` (``batched: true``); ``matching`` (``assignment: matching``, the finger assignment
-in O(N³) instead of N!); ``batched+matching``. The sets are the random generator's best ``--sets`` on ``--views``
+Modes: ``batched`` (``batched: true``, the default since December 2026); ``scipy`` (``batched: false``, one scipy
+solve per candidate, the default before); ``matching`` (``assignment: matching``, the finger assignment in O(N³)
+instead of N!, with scipy's refinement); ``batched+matching``; ``default`` (the IK's defaults, whatever they are
+in the checkout). The sets are the random generator's best ``--sets`` on ``--views``
 quickstart observations in MuJoCo (every fourth trial of the quickstart's MuJoCo trials, with the gripper
 swapped in), as a trial's IK gets them. Printed per gripper and mode: sets/s, how many
 plans are reachable, the median of each plan's largest per-finger residual, and the load average.
@@ -35,8 +37,9 @@ from egbench.trial.observe import settle_and_observe
 SUITE = Path(__file__).resolve().parents[1] / "suites" / "quickstart.yaml"
 MODES = {
     "default": {},
+    "scipy": {"batched": False},
     "batched": {"batched": True},
-    "matching": {"assignment": "matching"},
+    "matching": {"batched": False, "assignment": "matching"},
     "batched+matching": {"batched": True, "assignment": "matching"},
 }
 
@@ -46,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--grippers", nargs="+", default=["barrett_bh8_280", "parallel_jaw"])
     parser.add_argument("--views", type=int, default=4)
     parser.add_argument("--sets", type=int, default=16)
-    parser.add_argument("--modes", nargs="+", default=["default", "batched"], choices=list(MODES))
+    parser.add_argument("--modes", nargs="+", default=["scipy", "batched"], choices=list(MODES))
     args = parser.parse_args(argv)
     registry = Registry.default()
     ctx = WorkerContext(registry)
