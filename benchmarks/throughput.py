@@ -77,16 +77,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--executor", nargs="+", default=["local"], choices=["local", "ray"])
     parser.add_argument("--baseline", type=Path, help="another egbench checkout to run side by side (before)")
-    parser.add_argument(
-        "--batched-ik", action="store_true", help="this checkout's analytic IK with batched: true (the baseline as is)"
-    )
-    parser.add_argument(
-        "--baseline-batched-ik", action="store_true", help="the baseline's analytic IK with batched: true as well"
-    )
-    parser.add_argument(
+    mine, theirs = parser.add_mutually_exclusive_group(), parser.add_mutually_exclusive_group()
+    mine.add_argument(
         "--ik-options", type=json.loads, help="this checkout's analytic IK options as JSON: '{\"batched\": false}'"
     )
-    parser.add_argument("--baseline-ik-options", type=json.loads, help="the baseline's, the same way")
+    mine.add_argument(
+        "--batched-ik", action="store_true", help="batched: true (the analytic IK's default since 2026-12)"
+    )
+    theirs.add_argument("--baseline-ik-options", type=json.loads, help="the baseline's, the same way")
+    theirs.add_argument("--baseline-batched-ik", action="store_true", help="the baseline's analytic IK batched")
     args = parser.parse_args(argv)
 
     suite = {

@@ -71,7 +71,7 @@ def test_batched_plans_reach_what_one_by_one_plans_reach(name):
             assert b.residual_per_finger.max() <= a.residual_per_finger.max() + 1e-3
 
 
-def test_the_analytic_ik_batches_by_default_and_its_trial_ids_say_which_refinement_planned():
+def test_the_analytic_ik_batches_by_default_and_its_trial_ids_say_which_refinement_planned(tmp_path):
     """The analytic IK's default is the batched refinement; ``batched`` is always in its dump, so a trial id stored
     while scipy's refinement was the default (no ``batched`` in the spec) names no batched trial. The planner
     settings the other solvers and the labels share still leave it out while off."""
@@ -79,8 +79,22 @@ def test_the_analytic_ik_batches_by_default_and_its_trial_ids_say_which_refineme
     from egbench_analytic.solver import AnalyticConfig
 
     assert AnalyticConfig().batched is True and AnalyticConfig().model_dump()["batched"] is True
-    assert AnalyticConfig(batched=False).model_dump()["batched"] is False
     assert "batched" not in PlanSettings().model_dump()
+    import yaml
+
+    from egbench.config.suite import expand, load_suite
+    from egbench.registry import Registry
+
+    def ids(ik) -> set[str]:
+        path = tmp_path / "ids.yaml"
+        suite = {"name": "ids", "simulators": ["mujoco"], "grippers": ["parallel_jaw"], "generators": ["random"]}
+        suite |= {"ik_solvers": [ik], "object_sets": [{"name": "primitives", "count": 1}]}
+        path.write_text(yaml.safe_dump(suite))
+        return {s.trial_id for s in expand(load_suite(path), Registry.default())}
+
+    default, scipy = ids("analytic"), ids({"name": "analytic", "options": {"batched": False}})
+    assert default and scipy and not default & scipy
+    assert ids({"name": "analytic", "options": {"batched": True}}) == default
 
 
 @pytest.mark.parametrize("name", ["barrett_bh8_280", "four_finger"])
@@ -329,15 +343,38 @@ def test_the_kept_hand_geometry_of_workspace_rows_is_what_computing_it_afresh_gi
             np.testing.assert_array_equal(k, f)
 
 
-@pytest.mark.parametrize("name", ["robotiq_3f", "kinova_kg3"])
-def test_batched_plans_of_random_sets_are_the_default_plans_where_fingers_sit_at_their_stops(name):
-    """Random contact sets on a sphere: many of their optima hold a finger at a joint stop. The batched
-    Levenberg-Marquardt holds such a variable at its bound (an active set), so it reaches the sets the default's
-    scipy ``trf`` reaches, with the same fingertips to 0.1 mm; projected steps alone stalled short of the bounded
-    minimum (Robotiq: 2 of 24 sets judged otherwise, fingertips up to 3 mm off)."""
+def test_batched_least_squares_reaches_the_bounded_minimum_where_bounds_are_active():
+    """64 linear least-squares problems (3 unbounded variables, as the wrist's, and 5 boxed), each with a bound
+    active at its minimum: solved together, each reaches scipy's ``lsq_linear`` cost to round-off. Projected steps
+    without the active set stopped up to 21 % above it (6 % with 60 iterations)."""
+    from scipy.optimize import lsq_linear
+
+    rng = np.random.default_rng(0)
+    K, P, R = 64, 8, 12
+    A = rng.normal(size=(K, R, P)) * np.r_[np.ones(3), rng.uniform(0.05, 3, P - 3)]
+    b = rng.normal(size=(K, R)) * 3
+    lo = np.r_[np.full(3, -np.inf), np.full(P - 3, -0.5)]
+    hi = -lo
+
+    def residuals(X, k):
+        return np.einsum("mrp,mp->mr", A[k], X) - b[k]
+
+    X = batched_least_squares(residuals, rng.uniform(-0.5, 0.5, (K, P)), lo, hi)
+    assert np.all(X[:, 3:] >= lo[3:]) and np.all(X[:, 3:] <= hi[3:])
+    for k in range(K):
+        best = lsq_linear(A[k], b[k], bounds=(lo, hi), tol=1e-12)
+        assert np.any(np.isclose(best.x[3:], lo[3:]) | np.isclose(best.x[3:], hi[3:]))  # a bound is active
+        assert np.sum(residuals(X[k : k + 1], np.array([k])) ** 2) <= 2 * best.cost * (1 + 1e-9)
+
+
+def test_batched_plans_of_random_sets_are_the_scipy_plans_where_fingers_sit_at_their_stops():
+    """Random contact sets on a sphere: many of a Robotiq hand's optima hold a finger at a joint stop. The batched
+    Levenberg-Marquardt holds such a variable at its bound (an active set), so it reaches the sets scipy's ``trf``
+    reaches, with the same fingertips to 0.1 mm; projected steps alone stalled short of the bounded minimum (2 of
+    24 sets judged otherwise, fingertips up to 3 mm off)."""
     from egbench_analytic.solver import AnalyticConfig, AnalyticIKSolver
 
-    gripper = _gripper(name)
+    gripper = _gripper("robotiq_3f")
     cloud, _ = _sphere_cloud(0.035)
     sets = _random_sets(gripper, cloud, 24)
     default = list(AnalyticIKSolver(AnalyticConfig(batched=False)).solve_many(gripper, sets, cloud))

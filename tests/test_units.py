@@ -90,9 +90,28 @@ def test_closing_directions_close_a_finger_planned_at_its_open_stop_and_no_other
     lo, hi = barrett.actuator_ranges.T
     assert lo[2] < barrett.open_actuators[2] < hi[2]
     planned = barrett.open_actuators.copy()
-    np.testing.assert_array_equal(barrett.closing_directions(planned)[[0, 2]], [0.0, 0.0])
+    np.testing.assert_array_equal(barrett.closing_directions(planned), [0.0, 0.0, 0.0, 0.0])
     planned[2] = 0.1  # below its open: closes the other way
     assert barrett.closing_directions(planned)[2] == -1.0
+
+
+def test_an_actuator_open_at_the_top_of_its_range_and_planned_there_closes_downwards():
+    """No built-in hand opens at the top of a range; the rule is the same mirrored: planned at that stop, it closes
+    downwards (-1), and its closing target goes down by its squeeze. A preshape there stays put."""
+    from types import SimpleNamespace
+
+    from egbench.hands.grasp_policy import closing_directions, closing_targets
+
+    actuators = [
+        SimpleNamespace(range=[0.0, 1.0], preshape=False, squeeze=0.1),
+        SimpleNamespace(range=[0.0, 1.0], preshape=True, squeeze=0.1),
+        SimpleNamespace(range=[0.0, 1.0], preshape=False, squeeze=0.1),
+    ]
+    spec = SimpleNamespace(actuators=actuators)
+    open_actuators, ranges = np.array([1.0, 1.0, 0.5]), np.array([[0.0, 1.0]] * 3)
+    planned = np.array([1.0, 1.0, 0.5])  # the third planned at an open inside its range: no side to close to
+    np.testing.assert_array_equal(closing_directions(spec, open_actuators, planned), [-1.0, 0.0, 0.0])
+    np.testing.assert_allclose(closing_targets(spec, open_actuators, ranges, planned), [0.9, 1.0, 0.5])
 
 
 def test_pregrasp_actuators_open_by_the_margin_at_most_to_open(jaw, barrett):

@@ -104,8 +104,9 @@ class PlanSettings(Versioned):
     batched: bool = Field(
         False,
         description="plan every attempted contact set at once: all their candidates refined together by one "
-        "batched Levenberg-Marquardt (batched_least_squares) instead of one scipy solve each; about twice as "
-        "fast, and it plans nearly always the default's set, with the same fingertips to a fraction of a mm",
+        "batched Levenberg-Marquardt (batched_least_squares) instead of one scipy solve each; several times "
+        "faster, and nearly always the set and the fingertips (to a fraction of a mm) the scipy solves give. The "
+        "analytic IK's default is true (its own Config); the dataset labels' and sac's planner settings leave it off",
     )
 
     def palm_point_for(self, gripper: Gripper) -> str:

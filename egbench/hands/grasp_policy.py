@@ -48,12 +48,14 @@ def closing_directions(spec: GripperSpec, open_actuators: np.ndarray, actuators:
 
 
 def _away_from_open(spec: GripperSpec, open_actuators: np.ndarray, actuators: np.ndarray) -> np.ndarray:
-    """The sign of the way from open to the plan per actuator; planned exactly at an open stop (a range end), the
-    way into the range: the finger's contact is planned there, so it closes onto it. A solver that holds a bound
-    exactly (the batched IK) plans such fingers as often as one that stays strictly inside (scipy's ``trf``),
-    whose plans sit a hair past the stop and so close."""
+    """The sign of the way from open to the plan per actuator; for a closing actuator planned exactly at an open
+    stop (a range end), the way into the range: its finger's contact is planned there, so the closing waits for
+    that finger to touch and its servo then squeezes with its grip force, as for any closing finger. A solver that
+    holds a bound exactly (the batched IK) plans such fingers; scipy's ``trf`` stays strictly inside the bounds,
+    its plans a hair (an ulp) past the stop, and those fingers closed already."""
     sign = np.sign(actuators - open_actuators)
     lo = np.array([a.range[0] for a in spec.actuators])
     hi = np.array([a.range[1] for a in spec.actuators])
-    at_stop = (sign == 0) & ((open_actuators <= lo) | (open_actuators >= hi))
+    preshape = np.array([a.preshape for a in spec.actuators])
+    at_stop = (sign == 0) & ~preshape & ((open_actuators <= lo) | (open_actuators >= hi))
     return np.where(at_stop, np.where(open_actuators <= lo, 1.0, -1.0), sign)

@@ -44,6 +44,9 @@ class AnalyticIKSolver:
         self.planner = WristPlanner(self.config)
 
     def solve(self, gripper: Gripper, contacts: ContactSet, cloud: ObjectCloud) -> GraspPlan:
+        """One set's plan, by the refinement ``batched`` names: the plan ``solve_many`` gives for it alone."""
+        if self.config.batched:
+            return next(iter(self.solve_many(gripper, [contacts], cloud)))
         actuators = workspace_index(gripper, self.config.workspace_rows).actuators
 
         def refine(target, outward, n_world, row, T0):
