@@ -125,8 +125,8 @@ def batched_least_squares(
     A variable at a bound that the gradient pushes outwards is held there for the step (an active set): a step
     solved with it free is mostly its own push into the bound, which the projection then cuts off, so the other
     variables barely move and the damping climbs until the solve gives up short of the bounded minimum. Many IK
-    optima have a finger at a joint stop; held, the step is the free variables' own, as scipy's ``trf`` (the
-    default IK) takes them."""
+    optima have a finger at a joint stop; held, the step is the free variables' own, and the solve reaches the
+    bounded minimum that scipy's ``trf`` (``batched: false``) reaches."""
     K, P = X0.shape
     lower, upper = np.broadcast_to(lower, (K, P)), np.broadcast_to(upper, (K, P))
     X = np.clip(X0, lower, upper)
